@@ -110,7 +110,8 @@ class Episode:
         width = max(agents, 2 * self._agents.shape[1]) if grow_agents else self._agents.shape[1]
 
         def grown(array: np.ndarray, fill: Any, agent_axis: bool = False) -> np.ndarray:
-            shape = (capacity, width, *array.shape[2:]) if agent_axis else (capacity, *array.shape[1:])
+            rest = array.shape[2:] if agent_axis else array.shape[1:]
+            shape = (capacity, width, *rest) if agent_axis else (capacity, *rest)
             out = np.full(shape, fill, array.dtype)
             out[tuple(slice(0, s) for s in array.shape)] = array
             return out
@@ -183,8 +184,8 @@ class Episode:
         if not -n <= i < n:
             raise IndexError(f"frame {i} out of range for an episode of {n} frames")
         i = i % n
-        pose_steps = int(round(t_pose_s / self.dt_s))
-        scene_frames = max(1, int(round(t_scene_s / self.dt_s)))
+        pose_steps = round(t_pose_s / self.dt_s)
+        scene_frames = max(1, round(t_scene_s / self.dt_s))
         ego = self.ego
         past = ego[max(0, i - pose_steps) : i + 1, :3]
 
@@ -245,7 +246,8 @@ class Episode:
             **_map_header(self.map),
         }
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, header=np.frombuffer(json.dumps(header).encode(), np.uint8), **arrays)
+        header_bytes = np.frombuffer(json.dumps(header).encode(), np.uint8)
+        np.savez_compressed(buffer, header=header_bytes, **arrays)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
         try:
             with os.fdopen(fd, "wb") as f:
@@ -286,7 +288,8 @@ def _map_header(m: MapData) -> dict[str, Any]:
 
 def _map_arrays(m: MapData) -> dict[str, np.ndarray]:
     counts = [len(lane.centre_m) for lane in m.lanes]
-    points = [np.concatenate([ln.centre_m, ln.left_boundary_m, ln.right_boundary_m], 1) for ln in m.lanes]
+    points = [np.concatenate([ln.centre_m, ln.left_boundary_m, ln.right_boundary_m], 1)
+              for ln in m.lanes]
     return {
         "lane_points": np.concatenate(points, 0) if points else np.zeros((0, 6)),  # [sum P, 6]
         "lane_offsets": np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),  # [L+1]
@@ -371,7 +374,8 @@ def _from_arrays(path: Path, data: dict[str, np.ndarray]) -> Episode:
         if data[name].shape != shape:
             raise fail(name, f"expected shape {shape}, found {data[name].shape}")
     if len(header["agent_kinds"]) != n_agents:
-        raise fail("header.agent_kinds", f"{len(header['agent_kinds'])} kinds for {n_agents} agents")
+        raise fail("header.agent_kinds",
+                   f"{len(header['agent_kinds'])} kinds for {n_agents} agents")
     if not np.isfinite(data["ego"]).all():
         raise fail("ego", "holds NaN or infinite values")
     if not np.isfinite(data["times_s"]).all() or np.any(np.diff(data["times_s"]) <= 0):

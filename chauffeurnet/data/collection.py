@@ -1,0 +1,221 @@
+"""Expert data collection: run seeded episodes with the expert driving, save them, keep a manifest.
+
+Resumable: an episode whose file exists and loads is never collected again nor overwritten; a
+corrupt or partial one (a crash mid-write leaves only a temp file, but a file damaged later is
+possible) is collected again. The manifest is rewritten atomically after every episode.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+import tempfile
+import time
+from collections.abc import Iterator, Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from chauffeurnet.data.episode import Episode, EpisodeFormatError
+from chauffeurnet.scenario_names import env_id, file_stem
+
+MANIFEST_NAME = "manifest.json"
+
+
+@dataclass(frozen=True)
+class EpisodeJob:
+    scenario: str
+    seed: int
+    env_config: dict[str, Any]
+    max_steps: int
+
+
+@dataclass
+class EpisodeStats:
+    file: str
+    scenario: str
+    seed: int
+    frames: int
+    duration_s: float
+    collided: bool
+    offroad_frames: int
+    red_light_violations: int
+    wall_s: float | None  # None for episodes found on disk
+
+
+def plan_jobs(
+    mix: Mapping[str, float],
+    episodes: int,
+    base_seed: int,
+    env_config: Mapping[str, Mapping[str, Any]] | None = None,
+    max_steps: int = 200,
+) -> list[EpisodeJob]:
+    """Deterministic job list: ``episodes`` split over the mix by weight, seeds counted up.
+
+    Each scenario gets its own seed run base_seed, base_seed+1, ...; with base_seed >= 20 no
+    episode shares a variation with the evaluation suite (seeds 0..19).
+    """
+    if episodes < 0:
+        raise ValueError(f"episodes must be >= 0, got {episodes}")
+    names = [n for n, w in mix.items() if w > 0]
+    if not names:
+        raise ValueError(f"scenario mix {dict(mix)} has no scenario with a positive weight")
+    for name in names:
+        env_id(name)  # fail early on a typo
+    weights = np.array([mix[n] for n in names], float)
+    # Largest-remainder apportionment: the counts add up to `episodes` exactly.
+    exact = episodes * weights / weights.sum()
+    counts = np.floor(exact).astype(int)
+    for k in np.argsort(-(exact - counts), kind="stable")[: episodes - counts.sum()]:
+        counts[k] += 1
+    env_config = env_config or {}
+    return [
+        EpisodeJob(name, base_seed + j, dict(env_config.get(name, {})), max_steps)
+        for name, count in zip(names, counts, strict=True)
+        for j in range(count)
+    ]
+
+
+def run_expert_episode(job: EpisodeJob) -> Episode:
+    """One episode with the expert driving, recorded at the policy rate."""
+    import gymnasium
+
+    import chauffeurnet.sim  # noqa: F401  (registers the environments)
+    from chauffeurnet.data.recorder import Recorder
+
+    env = gymnasium.make(env_id(job.scenario), config={**job.env_config, "ego": "expert"})
+    try:
+        env.reset(seed=job.seed)
+        recorder = Recorder(env, scenario=job.scenario, seed=job.seed)
+        recorder.record()
+        for _ in range(job.max_steps):
+            _, _, terminated, truncated, _ = env.step(None)
+            recorder.record()
+            if terminated or truncated:
+                break
+        return recorder.episode
+    finally:
+        env.close()
+
+
+def _collect_one(args: tuple[EpisodeJob, str]) -> EpisodeStats:
+    job, out_dir = args
+    start = time.perf_counter()
+    episode = run_expert_episode(job)
+    path = Path(out_dir) / f"{file_stem(job.scenario, job.seed)}.npz"
+    episode.save(path)
+    return _stats(path, episode, time.perf_counter() - start)
+
+
+def _stats(path: Path, episode: Episode, wall_s: float | None) -> EpisodeStats:
+    times = episode.times_s
+    return EpisodeStats(
+        file=path.name,
+        scenario=episode.scenario,
+        seed=int(episode.seed),
+        frames=len(episode),
+        duration_s=float(times[-1] - times[0]) if len(times) else 0.0,
+        collided=bool(episode.crashed.any()),
+        offroad_frames=int(episode.offroad.sum()),
+        red_light_violations=int(episode.red_light_violation.sum()),
+        wall_s=wall_s,
+    )
+
+
+def _existing_good(path: Path) -> Episode | None:
+    if not path.exists():
+        return None
+    try:
+        return Episode.load(path)
+    except EpisodeFormatError:
+        return None
+
+
+def collect(
+    jobs: list[EpisodeJob],
+    out_dir: str | os.PathLike,
+    workers: int = 1,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Collect every job not already on disk, in ``workers`` processes; returns the manifest."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    manifest = _read_manifest(out)
+    done: dict[str, dict[str, Any]] = {e["file"]: e for e in manifest.get("episodes", [])}
+    todo: list[EpisodeJob] = []
+    for job in jobs:
+        path = out / f"{file_stem(job.scenario, job.seed)}.npz"
+        existing = _existing_good(path)
+        if existing is None:
+            todo.append(job)
+        elif path.name not in done:
+            done[path.name] = asdict(_stats(path, existing, None))
+    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="collect", unit="ep",
+               disable=not progress)
+    for stats in _run(todo, str(out), workers):
+        done[stats.file] = asdict(stats)
+        _write_manifest(out, done, jobs)
+        bar.update(1)
+    bar.close()
+    return _write_manifest(out, done, jobs)
+
+
+def _run(todo: list[EpisodeJob], out_dir: str, workers: int) -> Iterator[EpisodeStats]:
+    args = [(job, out_dir) for job in todo]
+    if workers <= 1 or len(todo) <= 1:
+        yield from map(_collect_one, args)
+        return
+    # spawn: workers start clean (no inherited highway-env class patches, no torch threads).
+    with mp.get_context("spawn").Pool(workers) as pool:
+        yield from pool.imap_unordered(_collect_one, args)
+
+
+def _read_manifest(out: Path) -> dict[str, Any]:
+    path = out / MANIFEST_NAME
+    if not path.exists():
+        return {}
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError:
+        return {}  # rebuilt from the episode files themselves
+
+
+def _write_manifest(
+    out: Path, done: dict[str, dict[str, Any]], jobs: list[EpisodeJob]
+) -> dict[str, Any]:
+    wanted = {f"{file_stem(j.scenario, j.seed)}.npz" for j in jobs}
+    episodes = sorted(done.values(), key=lambda e: (e["scenario"], e["seed"]))
+    per_scenario: dict[str, dict[str, Any]] = {}
+    for e in episodes:
+        s = per_scenario.setdefault(
+            e["scenario"],
+            {"episodes": 0, "frames": 0, "collisions": 0, "offroad_frames": 0,
+             "red_light_violations": 0, "seeds": []},
+        )
+        s["episodes"] += 1
+        s["frames"] += e["frames"]
+        s["collisions"] += int(e["collided"])
+        s["offroad_frames"] += e["offroad_frames"]
+        s["red_light_violations"] += e["red_light_violations"]
+        s["seeds"].append(e["seed"])
+    manifest = {
+        "episodes_total": len(episodes),
+        "frames_total": sum(e["frames"] for e in episodes),
+        "missing": sorted(wanted - set(done)),
+        "per_scenario": per_scenario,
+        "episodes": episodes,
+    }
+    fd, tmp = tempfile.mkstemp(dir=out, prefix=f".{MANIFEST_NAME}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        json.dump(manifest, f, indent=1)
+    os.replace(tmp, out / MANIFEST_NAME)
+    return manifest
+
+
+def list_episodes(data_dir: str | os.PathLike) -> list[Path]:
+    """Episode files of a collection folder, sorted by name (scenario, seed)."""
+    return sorted(p for p in Path(data_dir).glob("*.npz") if not p.name.startswith("."))
