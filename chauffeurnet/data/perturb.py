@@ -1,0 +1,137 @@
+"""Trajectory perturbation synthesis (the paper's section 5.1), on Scenes in the world frame.
+
+The oldest past pose and the last future pose stay fixed; the current pose is jittered; a smooth
+trajectory through the three replaces the past the network sees and the future it must imitate.
+
+Our choices where the paper is silent (each a field of ``PerturbationConfig``):
+- The fit is a time-parameterised piecewise cubic Hermite spline (scipy's CubicHermiteSpline)
+  with knots at the oldest past pose, the present and the last future pose. Positions are pinned
+  at the knots; velocities are pinned too: at the ends to the logged ones, at the present to the
+  logged speed along the jittered heading. Timing is kept, so speeds stay those of the log and
+  headings are the tangent of the curve.
+- The jitter is drawn in the agent frame (longitudinal and lateral, +-0.5 m) and heading
+  (+-pi/3), uniformly, as in the paper.
+- A fit is rejected when its curvature anywhere exceeds ``max_curvature_per_m`` (default 0.2 /m,
+  a 5 m radius: about what a car's steering allows) or its speed drops below half of the
+  slowest logged speed at the knots (a cusp or a reversal); up to ``attempts`` draws, then the
+  clean sample is used. Scenes slower than ``min_speed_mps`` are never perturbed: a standing car
+  has no heading to recover from.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline
+
+from rasterizer.scene import Scene
+
+
+@dataclass(frozen=True)
+class PerturbationConfig:
+    max_offset_m: float = 0.5  # uniform in [-x, x] on both agent-frame axes
+    max_heading_rad: float = np.pi / 3  # uniform in [-x, x]
+    max_curvature_per_m: float = 0.2
+    attempts: int = 5
+    min_speed_mps: float = 2.0
+    curvature_samples_per_s: int = 25
+
+
+@dataclass
+class PerturbationResult:
+    scene: Scene
+    perturbed: bool
+    attempts: int
+
+
+def _velocity(heading_rad: float, speed_mps: float) -> np.ndarray:
+    return speed_mps * np.array([np.cos(heading_rad), np.sin(heading_rad)])
+
+
+def _wrap(angle_rad: np.ndarray) -> np.ndarray:
+    return (angle_rad + np.pi) % (2 * np.pi) - np.pi
+
+
+def fit_trajectory(
+    scene: Scene, current_pose: np.ndarray
+) -> tuple[CubicHermiteSpline, np.ndarray, np.ndarray]:
+    """The spline through the oldest past pose, ``current_pose`` [3] and the last future pose.
+
+    Returns the spline (world x, y over time, t=0 the present), the past times [P] and the
+    future times [N].
+    """
+    dt = scene.dt_s
+    past, future = scene.past_poses, scene.future_poses
+    if future is None or len(future) == 0:
+        raise ValueError("perturbation needs the scene's future poses")
+    past_t = dt * (np.arange(len(past)) - (len(past) - 1))
+    future_t = dt * np.arange(1, len(future) + 1)
+    speed_now = scene.ego_speed_mps
+    knots_t = [0.0, future_t[-1]]
+    knots_p = [current_pose[:2], future[-1, :2]]
+    knots_v = [_velocity(current_pose[2], speed_now), _velocity(future[-1, 2], future[-1, 3])]
+    if len(past) > 1:
+        # The logged start velocity: the first past step's displacement over dt.
+        start_v = (past[1, :2] - past[0, :2]) / dt
+        knots_t.insert(0, past_t[0])
+        knots_p.insert(0, past[0, :2])
+        knots_v.insert(0, start_v)
+    spline = CubicHermiteSpline(np.array(knots_t), np.array(knots_p), np.array(knots_v), axis=0)
+    return spline, past_t, future_t
+
+
+def curvature_per_m(spline: CubicHermiteSpline, t: np.ndarray) -> np.ndarray:
+    """Signed curvature [T] of the spline at times t (1/m; positive turns left)."""
+    d1, d2 = spline(t, 1), spline(t, 2)
+    speed = np.linalg.norm(d1, axis=1)
+    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    return cross / np.maximum(speed, 1e-6) ** 3
+
+
+def _poses_at(spline: CubicHermiteSpline, t: np.ndarray) -> np.ndarray:
+    """World x, y, heading (tangent), speed at times t: [T, 4]."""
+    p, v = spline(t), spline(t, 1)
+    return np.concatenate([p, np.arctan2(v[:, 1], v[:, 0])[:, None],
+                           np.linalg.norm(v, axis=1)[:, None]], 1)
+
+
+def perturb_scene(
+    scene: Scene, rng: np.random.Generator, config: PerturbationConfig = PerturbationConfig()
+) -> PerturbationResult:
+    """A perturbed copy of ``scene`` (or the scene itself when no draw passes the checks)."""
+    future = scene.future_poses
+    if future is None or len(future) == 0 or scene.ego_speed_mps < config.min_speed_mps:
+        return PerturbationResult(scene, False, 0)
+    x, y, heading = scene.ego_pose
+    cos_h, sin_h = np.cos(heading), np.sin(heading)
+    min_knot_speed = min(scene.ego_speed_mps, float(future[-1, 3]))
+    for attempt in range(1, config.attempts + 1):
+        lon, lat = rng.uniform(-config.max_offset_m, config.max_offset_m, 2)
+        dheading = rng.uniform(-config.max_heading_rad, config.max_heading_rad)
+        current = np.array([x + lon * cos_h - lat * sin_h, y + lon * sin_h + lat * cos_h,
+                            _wrap(heading + dheading)])
+        spline, past_t, future_t = fit_trajectory(scene, current)
+        span = future_t[-1] - past_t[0]
+        dense_t = np.linspace(past_t[0], future_t[-1],
+                              max(8, int(span * config.curvature_samples_per_s)))
+        dense_speed = np.linalg.norm(spline(dense_t, 1), axis=1)
+        if dense_speed.min() < 0.5 * min_knot_speed:
+            continue
+        if np.abs(curvature_per_m(spline, dense_t)).max() > config.max_curvature_per_m:
+            continue
+        past = _poses_at(spline, past_t)[:, :3]
+        past[-1] = current  # exact, not re-derived: the knot is the jittered pose itself
+        new_future = _poses_at(spline, future_t)
+        new_future[-1, :3] = future[-1, :3]
+        return PerturbationResult(
+            replace(scene, ego_pose=current, past_poses=past, future_poses=new_future),
+            True,
+            attempt,
+        )
+    return PerturbationResult(scene, False, config.attempts)
+
+
+def drop_past_motion(scene: Scene) -> Scene:
+    """Past motion dropout: the past-poses channel keeps only the current pose."""
+    return replace(scene, past_poses=scene.past_poses[-1:].copy())

@@ -1,0 +1,90 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from chauffeurnet.data.perturb import (
+    PerturbationConfig,
+    curvature_per_m,
+    drop_past_motion,
+    fit_trajectory,
+    perturb_scene,
+)
+from tests.helpers import driving_episode
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return driving_episode(80).scene(50)
+
+
+def _perturbed(scene, seeds=range(40), config=None):
+    config = config or PerturbationConfig()
+    out = [perturb_scene(scene, np.random.default_rng(s), config) for s in seeds]
+    return [r.scene for r in out if r.perturbed]
+
+
+def test_end_points_stay_and_the_present_moves(scene):
+    for p in _perturbed(scene):
+        np.testing.assert_allclose(p.past_poses[0, :2], scene.past_poses[0, :2], atol=1e-9)
+        np.testing.assert_allclose(p.future_poses[-1, :3], scene.future_poses[-1, :3], atol=1e-9)
+        np.testing.assert_allclose(p.past_poses[-1], p.ego_pose)
+        offset = p.ego_pose[:2] - scene.ego_pose[:2]
+        assert np.all(np.abs(offset) <= 0.5 + 1e-9)
+        assert abs(p.ego_pose[2] - scene.ego_pose[2]) <= np.pi / 3 + 1e-9
+    assert len({round(p.ego_pose[2], 6) for p in _perturbed(scene)}) > 30
+
+
+def test_curvature_stays_under_the_threshold(scene):
+    config = PerturbationConfig(max_curvature_per_m=0.05)
+    kept = 0
+    for seed in range(40):
+        result = perturb_scene(scene, np.random.default_rng(seed), config)
+        if not result.perturbed:
+            assert result.scene is scene and result.attempts == config.attempts
+            continue
+        kept += 1
+        spline, past_t, future_t = fit_trajectory(scene, result.scene.ego_pose)
+        t = np.linspace(past_t[0], future_t[-1], 500)
+        assert np.abs(curvature_per_m(spline, t)).max() <= 0.05 * 1.02
+    assert 0 < kept < 40  # a strict threshold rejects some draws and keeps others
+
+
+def test_headings_are_tangent_to_the_path(scene):
+    for p in _perturbed(scene, range(10)):
+        xy = np.concatenate([p.past_poses[-1:, :2], p.future_poses[:, :2]])
+        chord = np.diff(xy, axis=0)
+        chord_heading = np.arctan2(chord[:, 1], chord[:, 0])
+        mid_heading = (p.future_poses[:, 2] + np.concatenate([[p.ego_pose[2]],
+                                                               p.future_poses[:-1, 2]])) / 2
+        assert np.abs(chord_heading - mid_heading).max() < 0.05
+
+
+def test_speeds_follow_the_curve(scene):
+    for p in _perturbed(scene, range(10)):
+        xy = np.concatenate([p.past_poses[-1:, :2], p.future_poses[:, :2]])
+        step_speed = np.linalg.norm(np.diff(xy, axis=0), axis=1) / scene.dt_s
+        mean_speed = (p.future_poses[:, 3] + np.concatenate([[scene.ego_speed_mps],
+                                                             p.future_poses[:-1, 3]])) / 2
+        np.testing.assert_allclose(step_speed, mean_speed, rtol=0.05)
+
+
+def test_standing_scene_is_not_perturbed(scene):
+    from dataclasses import replace
+
+    standing = replace(scene, ego_speed_mps=0.0)
+    result = perturb_scene(standing, np.random.default_rng(0))
+    assert not result.perturbed and result.scene is standing
+
+
+def test_same_seed_same_perturbation(scene):
+    a = perturb_scene(scene, np.random.default_rng(5)).scene
+    b = perturb_scene(scene, np.random.default_rng(5)).scene
+    np.testing.assert_array_equal(a.future_poses, b.future_poses)
+
+
+def test_past_motion_dropout_keeps_only_the_present(scene):
+    dropped = drop_past_motion(scene)
+    assert dropped.past_poses.shape == (1, 3)
+    np.testing.assert_array_equal(dropped.past_poses[0], scene.ego_pose)
+    assert scene.past_poses.shape == (41, 3)  # the original is untouched
