@@ -1,0 +1,132 @@
+"""AgentRNN: p_k, B_k = AgentRNN(k, F, M_{k-1}, B_{k-1}), unrolled N times.
+
+Recurrent state (our choice, the paper leaves it open): only the fed-back tensors, the additive
+memory M and the previous box heatmap B, as the paper's equation has it; there is no learned
+hidden state. The per-step cost is what limits CPU throughput (10 unrolled steps per sample), and
+B_{k-1} already says where the agent was, M where it has been.
+
+One step on the heatmap grid (h x w at stride s):
+
+    z_k   = W_F * F  +  conv3x3([M_{k-1}, B_{k-1}])  +  e_k      # W_F * F computed once
+    x_k   = DilatedBlock(d) ... (relu(z_k))                     # receptive field for the motion
+    P_k   = 1x1 head (waypoint logits, spatial softmax over all h*w cells in the loss)
+    B_k   = 1x1 head (agent box logits, per-pixel sigmoid)
+    meta  = a 3x3 conv of x_k evaluated only at the read-out cell, ReLU, then a fully connected
+            layer -> sub-pixel offset (2, sigmoid, in [0, 1)), heading theta_k, speed s_k
+
+W_F * F is linear in F and the same at every step, so it is computed once: this keeps the wide
+feature map out of the loop. e_k is a learned per-step embedding (one-hot planes of k through a
+1x1 conv, as a bias).
+
+Memory: M_0 is the past-poses channel max-pooled to the grid; after step k it gains 1 at one cell:
+the arg-max of P_k (hard, not differentiable) by default, or the ground-truth cell with
+``teacher_forcing=True`` (training only). Default: the prediction, so training sees the memory
+inference will see. The read-out cell of the meta head is the ground-truth cell whenever target
+cells are given (training; sub-pixel, heading and speed are then learned where they are supervised,
+as CenterNet reads its offsets), and the arg-max cell otherwise (inference). B_{k-1} is fed back
+as sigmoid(B_{k-1}) with its gradient (back-propagation through the unrolled steps).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from chauffeurnet.model.blocks import PRIOR_LOGIT, DilatedBlock, step_planes
+
+
+@dataclass
+class AgentRNNOutput:
+    waypoint_logits: torch.Tensor  # [B, N, h, w] P_k before the spatial softmax
+    box_logits: torch.Tensor  # [B, N, h, w] B_k before the per-pixel sigmoid
+    subpixel: torch.Tensor  # [B, N, 2] (col, row) offset in cell units, in [0, 1)
+    heading_rad: torch.Tensor  # [B, N] agent frame, relative to the current heading
+    speed_mps: torch.Tensor  # [B, N]
+    memory: torch.Tensor  # [B, h, w] M_N: past poses + 1 at each fed-back waypoint cell
+
+
+class AgentRNN(nn.Module):
+    """Args:
+    feature_channels: channels of F.
+    width: channels of the per-step state (the cost knob: it runs ``num_steps`` times).
+    num_steps: N, waypoints predicted.
+    dilations: one DilatedBlock per entry.
+    meta_width: hidden units of the meta-prediction head.
+    speed_scale_mps: the speed output is ``speed_scale_mps`` times the raw regression, so that
+        highway speeds (~30 m/s) are O(1) for the optimiser.
+    """
+
+    def __init__(
+        self,
+        feature_channels: int,
+        width: int = 16,
+        num_steps: int = 10,
+        dilations: tuple[int, ...] = (2, 4),
+        meta_width: int = 32,
+        speed_scale_mps: float = 10.0,
+    ) -> None:
+        super().__init__()
+        self.num_steps = num_steps
+        self.speed_scale_mps = speed_scale_mps
+        self.from_features = nn.Conv2d(feature_channels, width, 1)
+        self.from_state = nn.Conv2d(2, width, 3, padding=1, bias=False)
+        self.step_embedding = nn.Embedding(num_steps, width)
+        nn.init.zeros_(self.step_embedding.weight)
+        self.blocks = nn.Sequential(*[DilatedBlock(width, d) for d in dilations])
+        self.heads = nn.Conv2d(width, 2, 1)  # channel 0: waypoint, 1: box
+        with torch.no_grad():
+            self.heads.bias[1] = PRIOR_LOGIT
+        self.meta_conv = nn.Linear(9 * width, meta_width)  # a 3x3 conv at one cell
+        self.meta_fc = nn.Linear(meta_width, 4)  # sub-pixel (2), heading, speed
+
+    def forward(
+        self,
+        features: torch.Tensor,  # [B, C_F, h, w]
+        memory: torch.Tensor,  # [B, 1, h, w] M_0
+        box: torch.Tensor,  # [B, 1, h, w] B_0 in [0, 1] (the current agent box)
+        target_cells: torch.Tensor | None = None,  # [B, N] flat ground-truth cells
+        teacher_forcing: bool = False,
+    ) -> AgentRNNOutput:
+        if teacher_forcing and target_cells is None:
+            raise ValueError("teacher forcing needs target cells")
+        b, _, h, w = features.shape
+        base = self.from_features(features)  # [B, width, h, w]
+        # padded copy of the state for the 3x3 meta read-out: the 9 neighbours of flat cell i
+        # in the (h + 2) x (w + 2) padded grid are i_pad + offsets
+        row_offsets = torch.arange(3, device=features.device) * (w + 2)
+        neighbours = (row_offsets[:, None] + torch.arange(3, device=features.device)).flatten()
+        one_hot_grid = torch.zeros(b, h * w, device=features.device, dtype=memory.dtype)
+        memory = memory.clone()
+        waypoint_logits, box_logits, regressions = [], [], []
+        for k in range(self.num_steps):
+            z = base + self.from_state(torch.cat([memory, box], dim=1)) + step_planes(
+                self.step_embedding, k
+            )
+            x = self.blocks(F.relu(z))  # [B, width, h, w]
+            heads = self.heads(x)  # [B, 2, h, w]
+            wp_logits, bx_logits = heads[:, 0], heads[:, 1]  # [B, h, w]
+            predicted = wp_logits.detach().flatten(1).argmax(dim=1)  # [B]
+            readout = predicted if target_cells is None else target_cells[:, k]
+            padded_index = (readout // w) * (w + 2) + readout % w  # top-left of the 3x3 window
+            x_pad = F.pad(x, (1, 1, 1, 1)).flatten(2)  # [B, width, (h + 2) * (w + 2)]
+            index = (padded_index[:, None] + neighbours[None]).unsqueeze(1)  # [B, 1, 9]
+            patch = x_pad.gather(2, index.expand(-1, x.shape[1], -1))  # [B, width, 9]
+            regressions.append(self.meta_fc(F.relu(self.meta_conv(patch.flatten(1)))))  # [B, 4]
+            fed = target_cells[:, k] if teacher_forcing else predicted
+            # additive memory: one hard +1 at the fed-back cell, no gradient by construction
+            memory = memory + one_hot_grid.scatter(1, fed[:, None], 1.0).view(b, 1, h, w)
+            box = torch.sigmoid(bx_logits).unsqueeze(1)
+            waypoint_logits.append(wp_logits)
+            box_logits.append(bx_logits)
+        reg = torch.stack(regressions, dim=1)  # [B, N, 4]
+        return AgentRNNOutput(
+            waypoint_logits=torch.stack(waypoint_logits, dim=1),
+            box_logits=torch.stack(box_logits, dim=1),
+            subpixel=torch.sigmoid(reg[..., :2]),
+            heading_rad=reg[..., 2],
+            speed_mps=reg[..., 3] * self.speed_scale_mps,
+            memory=memory.squeeze(1),
+        )

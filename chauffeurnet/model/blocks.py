@@ -1,0 +1,36 @@
+"""Light building blocks of the recurrent heads, which run N = 10 times per planning step."""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+
+class DilatedBlock(nn.Module):
+    """Residual dilated 3x3 conv: the dilation lets two blocks reach the next waypoint (up to
+    ~6 m, ~4 cells of 1.6 m, per 0.2 s step on a highway) at the cost of one conv each.
+
+    Dense, not depthwise-separable: at these widths (16 channels, 50 x 50 grid) the step is
+    memory-bound, and measured on the 2-core CPU (channels_last, forward + backward, batch 16) a
+    dense 3x3 took 4.2 ms against 7.6 ms for depthwise 3x3 + pointwise 1x1, despite 4x the FLOPs.
+    """
+
+    def __init__(self, channels: int, dilation: int) -> None:
+        super().__init__()
+        self.conv = nn.Conv2d(channels, channels, 3, padding=dilation, dilation=dilation)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return x + F.relu(self.conv(x))
+
+
+def step_planes(embedding: nn.Embedding, k: int) -> torch.Tensor:
+    """Step k as a learned bias [1, C, 1, 1]: the same as feeding one-hot constant planes of k
+    through a 1x1 conv, without materialising N planes per step."""
+    return embedding.weight[k].view(1, -1, 1, 1)
+
+
+PRIOR_LOGIT = -4.0
+"""Initial bias of per-pixel sigmoid heads whose positives are rare (boxes, objects): sigmoid(-4)
+= 0.018, so training does not start with every pixel at 0.5, which would swamp the mean-over-pixel
+BCE and the environment losses in the first steps (the focal-loss prior trick)."""

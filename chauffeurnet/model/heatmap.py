@@ -1,0 +1,55 @@
+"""The heatmap grid shared by the model and the losses.
+
+A heatmap of stride s covers the input raster with cells of s x s input pixels: cell (col, row)
+spans input pixels [col * s, (col + 1) * s) x [row * s, (row + 1) * s). A waypoint at input pixel
+(u, v) (column, row, the rasterizer's pixel frame) falls in cell (floor(u / s), floor(v / s)) and
+its sub-pixel part is (u / s - floor(u / s), v / s - floor(v / s)), in cell units, in [0, 1).
+Cells are flattened row-major: index = row * w + col.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+
+
+def to_float_raster(raster: torch.Tensor) -> torch.Tensor:
+    """uint8 raster [B, C, H, W] (what the data loader carries, 4x lighter) -> float in [0, 1]."""
+    if raster.dtype == torch.uint8:
+        return raster.float().div_(255.0)
+    return raster
+
+
+def pool_to_grid(channel: torch.Tensor, stride: int) -> torch.Tensor:
+    """[B, H, W] -> [B, 1, H/s, W/s] by max-pooling, so a one-pixel past pose survives."""
+    return F.max_pool2d(channel.unsqueeze(1), kernel_size=stride, stride=stride)
+
+
+def waypoint_cells(
+    waypoints_px: torch.Tensor, stride: int, grid_hw: tuple[int, int]
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Target cells of waypoints [B, N, 2] (col, row) in input pixels.
+
+    Returns flat cell indices [B, N] (clamped into the grid so they can index it), the sub-pixel
+    parts [B, N, 2] in cell units, and in_grid [B, N] (False where the waypoint is off the map:
+    such a step has no cell to supervise).
+    """
+    h, w = grid_hw
+    scaled = waypoints_px / stride  # [B, N, 2] in cell units
+    cell = torch.floor(scaled)
+    subpixel = scaled - cell
+    col, row = cell[..., 0].long(), cell[..., 1].long()
+    in_grid = (col >= 0) & (col < w) & (row >= 0) & (row < h)
+    flat = row.clamp(0, h - 1) * w + col.clamp(0, w - 1)
+    return flat, subpixel, in_grid
+
+
+def decode_waypoints(
+    waypoint_logits: torch.Tensor, subpixel: torch.Tensor, stride: int
+) -> torch.Tensor:
+    """Arg-max cell of each heatmap [B, N, h, w] plus its sub-pixel offset [B, N, 2] (cell units)
+    -> waypoints [B, N, 2] (col, row) in input pixels."""
+    w = waypoint_logits.shape[-1]
+    flat = waypoint_logits.flatten(2).argmax(-1)  # [B, N]
+    cell = torch.stack([flat % w, flat // w], dim=-1).to(subpixel.dtype)  # [B, N, 2] (col, row)
+    return (cell + subpixel) * stride
