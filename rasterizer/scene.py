@@ -86,7 +86,8 @@ class Scene:
     ego_speed_mps: float
     ego_length_m: float
     ego_width_m: float
-    past_poses: np.ndarray  # [P, 3] world x_m, y_m, heading_rad over T_pose; past_poses[-1] == ego_pose
+    # [P, 3] world x_m, y_m, heading_rad over T_pose; past_poses[-1] == ego_pose
+    past_poses: np.ndarray
     route_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # [R, 2] world
     light_states: np.ndarray = field(  # [T, L] uint8 LightState per map.lights, over T_scene
         default_factory=lambda: np.zeros((1, 0), np.uint8)
