@@ -1,0 +1,138 @@
+"""Training samples: (episode, frame) -> rasterised inputs and targets as tensors.
+
+Augmentation is a pure function of (seed, epoch, sample index), the epoch read from the key: the
+same seed gives the same batch whatever the number of loader workers, and a resumed run sees
+what it would have seen.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from chauffeurnet.data.episode import Episode
+from chauffeurnet.data.perturb import PerturbationConfig, drop_past_motion, perturb_scene
+from rasterizer.frame import RasterConfig
+from rasterizer.rasterizer import Rasterizer
+
+
+@dataclass(frozen=True)
+class SampleConfig:
+    """How samples are chosen and augmented. Defaults: the paper where it speaks, else ours."""
+
+    perturb_prob: float = 0.0  # share of samples perturbed (M0: 0; M1..M4: ours, 0.5)
+    perturbed_imitation_weight: float = 0.1  # the paper's 1/10
+    past_dropout_prob: float = 0.5  # the paper's 50%
+    rotation_max_deg: float = 25.0  # the paper's +-25 deg; 0 at validation
+    # Long stationary stretches (ours: speed under 0.5 m/s and under 0.5 m of motion over the
+    # next N steps) are thinned to this fraction, as the paper filtered them out.
+    stationary_speed_mps: float = 0.5
+    stationary_keep_fraction: float = 0.1
+    perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
+
+
+def split_episodes(
+    files: list[Path], val_fraction: float, seed: int
+) -> tuple[list[Path], list[Path]]:
+    """Train / validation split by episode, reproducible from the seed and the file names."""
+    if not 0.0 <= val_fraction < 1.0:
+        raise ValueError(f"val_fraction must be in [0, 1), got {val_fraction}")
+    names = sorted(files, key=lambda p: Path(p).name)
+    order = np.random.default_rng(seed).permutation(len(names))
+    n_val = round(val_fraction * len(names))
+    if val_fraction > 0 and len(names) > 1:
+        n_val = min(max(n_val, 1), len(names) - 1)
+    val = sorted((names[i] for i in order[:n_val]), key=lambda p: Path(p).name)
+    train = sorted((names[i] for i in order[n_val:]), key=lambda p: Path(p).name)
+    return train, val
+
+
+def _keep_stationary(name: str, frame: int, fraction: float) -> bool:
+    # A hash, not an RNG: the same frames are kept whatever the order the files are read in.
+    digest = hashlib.blake2b(f"{name}:{frame}".encode(), digest_size=4).digest()
+    return int.from_bytes(digest, "little") / 2**32 < fraction
+
+
+class EpisodeDataset(Dataset):
+    """Every frame with a full future of ``raster.future_steps`` steps, from saved episodes."""
+
+    def __init__(
+        self,
+        files: list[str | os.PathLike],
+        raster: RasterConfig,
+        sample: SampleConfig = SampleConfig(),
+        seed: int = 0,
+    ) -> None:
+        self.files = [Path(f) for f in files]
+        self.raster = raster
+        self.sample = sample
+        self.seed = seed
+        self._episodes: dict[int, Episode] = {}
+        self._rasterizer: Rasterizer | None = None
+        index = []
+        n = raster.future_steps
+        for e, path in enumerate(self.files):
+            episode = self._episode(e)
+            ego = episode.ego  # [F, 6]
+            for i in range(len(episode) - n):
+                moved_m = np.linalg.norm(ego[i + n, :2] - ego[i, :2])
+                standing = ego[i, 3] < sample.stationary_speed_mps and moved_m < 0.5
+                if standing and not _keep_stationary(path.name, i, sample.stationary_keep_fraction):
+                    continue
+                index.append((e, i))
+        self.index = np.array(index, np.int64).reshape(-1, 2)  # [S, 2] (episode, frame)
+
+    def _episode(self, e: int) -> Episode:
+        if e not in self._episodes:
+            self._episodes[e] = Episode.load(self.files[e])
+        return self._episodes[e]
+
+    @property
+    def rasterizer(self) -> Rasterizer:
+        # Built lazily so that each loader worker owns its caches.
+        if self._rasterizer is None:
+            self._rasterizer = Rasterizer(self.raster)
+        return self._rasterizer
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, key: int) -> dict[str, torch.Tensor]:
+        """Sample ``key % len`` as augmented in epoch ``key // len`` (see StepBatchSampler)."""
+        epoch, k = divmod(int(key), len(self.index))
+        e, i = self.index[k]
+        cfg, raster = self.sample, self.raster
+        rng = np.random.default_rng([self.seed, epoch, k])
+        scene = self._episode(int(e)).scene(
+            int(i), raster.t_pose_s, raster.t_scene_s, raster.future_steps
+        )
+        perturbed = False
+        if rng.random() < cfg.perturb_prob:
+            result = perturb_scene(scene, rng, cfg.perturbation)
+            scene, perturbed = result.scene, result.perturbed
+        if rng.random() < cfg.past_dropout_prob:
+            scene = drop_past_motion(scene)
+        rotation_rad = np.deg2rad(rng.uniform(-cfg.rotation_max_deg, cfg.rotation_max_deg))
+        inputs = self.rasterizer.render(scene, rotation_rad=rotation_rad)  # [C, H, W] uint8
+        targets = self.rasterizer.render_targets(scene, rotation_rad=rotation_rad)
+        weight = cfg.perturbed_imitation_weight if perturbed else 1.0
+        return {
+            "inputs": torch.from_numpy(np.ascontiguousarray(inputs)),
+            "ego_boxes": torch.from_numpy(targets.ego_boxes),  # [N, h, w] uint8
+            "object_boxes": torch.from_numpy(targets.object_boxes),  # [N, h, w] uint8
+            "road_mask": torch.from_numpy(targets.road_mask),  # [h, w] uint8
+            "geometry_mask": torch.from_numpy(targets.geometry_mask),  # [h, w] uint8
+            "waypoints_px": torch.from_numpy(targets.waypoints_px),  # [N, 2] float32
+            "headings_rad": torch.from_numpy(targets.headings_rad),  # [N] float32
+            "speeds_mps": torch.from_numpy(targets.speeds_mps),  # [N] float32
+            "valid": torch.from_numpy(targets.valid),  # [N] bool
+            "imitation_weight": torch.tensor(weight, dtype=torch.float32),
+            "perturbed": torch.tensor(perturbed),
+            "speed_now_mps": torch.tensor(scene.ego_speed_mps, dtype=torch.float32),
+        }

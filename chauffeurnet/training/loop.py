@@ -1,0 +1,312 @@
+"""The training loop, readable top to bottom: data, model, optimiser, then steps.
+
+Each step's randomness (batch, augmentation, imitation dropout) is a function of (seed, step),
+so a run resumed from ``last.pt`` continues exactly as the uninterrupted run would have.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torch.nn.parallel import DistributedDataParallel
+from torch.utils.data import DataLoader
+from tqdm import tqdm
+
+from chauffeurnet.data.collection import list_episodes
+from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig, split_episodes
+from chauffeurnet.data.perturb import PerturbationConfig
+from chauffeurnet.losses import LossWeights, Targets, total_loss
+from chauffeurnet.model.chauffeurnet import ChauffeurNet
+from chauffeurnet.model.presets import model_preset
+from chauffeurnet.training.checkpoint import (
+    load_checkpoint,
+    rng_state,
+    save_checkpoint,
+    set_rng_state,
+)
+from chauffeurnet.training.distributed import Runtime, init_runtime, shutdown
+from chauffeurnet.training.metrics import constant_velocity_px, waypoint_l2_px
+from chauffeurnet.training.sampler import StepBatchSampler
+from rasterizer.frame import RasterConfig
+
+TARGET_KEYS = ("ego_boxes", "object_boxes", "road_mask", "geometry_mask", "waypoints_px",
+               "headings_rad", "speeds_mps", "valid")
+
+
+class NonFiniteLossError(FloatingPointError):
+    """The loss became NaN or infinite; the state before the bad step is saved."""
+
+
+def build_model(model_cfg: dict[str, Any], training_heads: bool = True) -> ChauffeurNet:
+    """ChauffeurNet from a model config: a preset name, teacher forcing and keyword overrides.
+
+    Without ``training_heads`` PerceptionRNN and Road Mask Net are not built at all.
+    """
+    kwargs = model_preset(model_cfg["preset"])
+    kwargs.update(with_perception=training_heads, with_road_mask=training_heads)
+    kwargs.update(model_cfg.get("overrides") or {})
+    kwargs["teacher_forcing"] = bool(model_cfg.get("teacher_forcing", False))
+    if "image_size_px" in kwargs:
+        kwargs["image_size_px"] = tuple(kwargs["image_size_px"])
+    return ChauffeurNet(**kwargs)
+
+
+def raster_for(raster_cfg: dict[str, Any], model: ChauffeurNet) -> RasterConfig:
+    """The raster preset with its target stride taken from the model (one source of truth)."""
+    name = raster_cfg["preset"]
+    raster = tiny_raster() if name == "tiny" else RasterConfig.preset(name)
+    raster = replace(raster, target_stride=model.stride)
+    if (raster.height_px, raster.width_px) != tuple(model.image_size_px):
+        raise ValueError(
+            f"raster preset '{name}' is {raster.image_size_px} px but the model expects "
+            f"{model.image_size_px}: choose matching raster= and model= presets"
+        )
+    return raster
+
+
+def tiny_raster() -> RasterConfig:
+    """64 x 64 px at 1.25 m/px: the paper's 80 m field of view, for tests."""
+    return RasterConfig((64, 64), 1.25, (32, 51))
+
+
+def sample_config(data_cfg: dict[str, Any], **changes: Any) -> SampleConfig:
+    fields = {k: data_cfg[k] for k in ("perturb_prob", "perturbed_imitation_weight",
+                                       "past_dropout_prob", "rotation_max_deg",
+                                       "stationary_speed_mps", "stationary_keep_fraction")}
+    fields.update(changes)
+    return SampleConfig(**fields, perturbation=PerturbationConfig(**data_cfg["perturbation"]))
+
+
+def _lr_lambda(optim_cfg: dict[str, Any], total_steps: int):
+    warmup = max(1, int(optim_cfg["warmup_steps"]))
+    floor = float(optim_cfg["min_lr_ratio"])
+
+    def factor(step: int) -> float:
+        if step < warmup:
+            return (step + 1) / warmup
+        progress = min(1.0, (step - warmup) / max(1, total_steps - warmup))
+        return floor + (1 - floor) * 0.5 * (1 + math.cos(math.pi * progress))
+
+    return factor
+
+
+class MetricsLog:
+    """metrics.csv (one row per logged step, columns fixed by the first row) and TensorBoard."""
+
+    def __init__(self, out_dir: Path, start_step: int, enabled: bool) -> None:
+        self.path = out_dir / "metrics.csv"
+        self.enabled = enabled
+        self.rows: list[dict[str, Any]] = []
+        self.writer = None
+        if not enabled:
+            return
+        if self.path.exists():  # resumed: keep what was logged before the checkpoint's step
+            with self.path.open() as f:
+                self.rows = [r for r in csv.DictReader(f) if int(r["step"]) < start_step]
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start_step)
+
+    def log(self, step: int, values: dict[str, float]) -> None:
+        if not self.enabled:
+            return
+        self.rows.append({"step": step, **values})
+        for key, value in values.items():
+            self.writer.add_scalar(key, value, step)
+        columns = sorted({k for r in self.rows for k in r} - {"step"})
+        tmp = self.path.with_suffix(".csv.tmp")
+        with tmp.open("w", newline="") as f:
+            writer = csv.DictWriter(f, ["step", *columns])
+            writer.writeheader()
+            writer.writerows(self.rows)
+        tmp.replace(self.path)
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+
+
+def _to_device(batch: dict[str, torch.Tensor], device: torch.device) -> dict[str, torch.Tensor]:
+    return {k: v.to(device, non_blocking=True) for k, v in batch.items()}
+
+
+@torch.no_grad()
+def validate(
+    model: ChauffeurNet, loader: DataLoader, raster: RasterConfig, device: torch.device,
+    max_batches: int,
+) -> dict[str, float]:
+    """Mean L2 per waypoint (px and m) of the model and of constant velocity."""
+    model.eval()
+    n = raster.future_steps
+    sums = {"model": torch.zeros(n), "cv": torch.zeros(n)}
+    counts = torch.zeros(n)
+    for b, batch in enumerate(loader):
+        if b >= max_batches:
+            break
+        batch = _to_device(batch, device)
+        out = model(batch["inputs"])
+        target, valid = batch["waypoints_px"], batch["valid"]
+        s, c = waypoint_l2_px(out.waypoints_px.float(), target, valid)
+        sums["model"] += s.cpu()
+        counts += c.cpu()
+        cv = constant_velocity_px(batch["speed_now_mps"].cpu(), raster)
+        sums["cv"] += waypoint_l2_px(cv, target.cpu(), valid.cpu())[0]
+    model.train()
+    metrics: dict[str, float] = {}
+    for name, total in sums.items():
+        per_k = (total / counts.clamp(min=1)).numpy()
+        metrics[f"{name}_l2_px_mean"] = float(per_k.mean())
+        metrics[f"{name}_l2_m_mean"] = float(per_k.mean() * raster.pixel_size_m)
+        for k, value in enumerate(per_k):
+            metrics[f"{name}_l2_px_w{k}"] = float(value)
+    return metrics
+
+
+def run_training(cfg: DictConfig) -> dict[str, Any]:
+    """Train one model as ``cfg`` says (conf/train.yaml); returns the final metrics."""
+    runtime = init_runtime(cfg.device)
+    try:
+        return _train(cfg, runtime)
+    finally:
+        shutdown(runtime)
+
+
+def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
+    if cfg.threads:
+        torch.set_num_threads(int(cfg.threads))
+    out_dir = Path(cfg.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    config = OmegaConf.to_container(cfg, resolve=True)
+    device = runtime.device
+
+    torch.manual_seed(cfg.seed)
+    w_env = float(cfg.loss.w_env)
+    # Perception and road mask are environment losses: with w_env = 0 they are not trained
+    # (nor built, which also keeps DDP free of unused parameters).
+    heads = ("perception", "road_mask") if w_env > 0 else ()
+    model = build_model(config["model"], training_heads=bool(heads)).to(device)
+    raster = raster_for(config["raster"], model)
+
+    files = list_episodes(cfg.data.dir)
+    if len(files) < 2:
+        raise FileNotFoundError(
+            f"data.dir={cfg.data.dir!r} holds {len(files)} episode files; collect some first "
+            "(python -m chauffeurnet.collect out_dir=...)"
+        )
+    train_files, val_files = split_episodes(files, cfg.data.val_fraction, cfg.seed)
+    train_set = EpisodeDataset(train_files, raster, sample_config(config["data"]), cfg.seed)
+    clean = sample_config(config["data"], perturb_prob=0.0, past_dropout_prob=0.0,
+                          rotation_max_deg=0.0)
+    val_sets = {
+        "val_clean": EpisodeDataset(val_files, raster, clean, cfg.seed + 1),
+        "val_perturbed": EpisodeDataset(val_files, raster, replace(clean, perturb_prob=1.0),
+                                        cfg.seed + 1),
+    }
+
+    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.optim.lr,
+                                  weight_decay=cfg.optim.weight_decay)
+    scheduler = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, _lr_lambda(config["optim"], cfg.steps))
+    start_step, best = 0, math.inf
+    last_path, best_path = out_dir / "last.pt", out_dir / "best.pt"
+    if cfg.resume and last_path.exists():
+        state = load_checkpoint(last_path, device)
+        model.load_state_dict(state["model"])
+        optimizer.load_state_dict(state["optimizer"])
+        scheduler.load_state_dict(state["scheduler"])
+        set_rng_state(state["rng"])
+        start_step, best = int(state["step"]), float(state["best_metric"])
+
+    def checkpoint_state(step: int) -> dict[str, Any]:
+        return {
+            "model": model.state_dict(),
+            "optimizer": optimizer.state_dict(),
+            "scheduler": scheduler.state_dict(),
+            "step": step,
+            "best_metric": best,
+            "config": config,
+            "raster": raster.__dict__,
+            "rng": rng_state(),
+        }
+
+    net = DistributedDataParallel(model) if runtime.distributed else model
+    sampler = StepBatchSampler(len(train_set), cfg.batch_size, cfg.seed, start_step,
+                               runtime.rank, runtime.world_size)
+    workers = int(cfg.data.workers)
+    loader = DataLoader(train_set, batch_sampler=sampler, num_workers=workers,
+                        pin_memory=device.type == "cuda", persistent_workers=workers > 0)
+    val_loaders = {
+        name: DataLoader(ds, batch_size=cfg.batch_size, shuffle=False, num_workers=0)
+        for name, ds in val_sets.items()
+    }
+    log = MetricsLog(out_dir, start_step, runtime.is_main)
+    weights = LossWeights(imitation=float(cfg.loss.w_imit), environment=w_env,
+                          **(config["loss"].get("terms") or {}))
+    bar = tqdm(total=cfg.steps, initial=start_step, desc=f"train {cfg.experiment_name}",
+               disable=not (cfg.progress and runtime.is_main), unit="step")
+    final: dict[str, Any] = {}
+    batches = iter(loader)
+    tick, window_samples = time.perf_counter(), 0
+    model.train()
+    stop_at = cfg.steps if cfg.stop_at_step is None else min(int(cfg.stop_at_step), cfg.steps)
+    for step in range(start_step, stop_at):
+        batch = _to_device(next(batches), device)
+        generator = torch.Generator().manual_seed(int(cfg.seed) * 1_000_003 + step)
+        out = net(batch["inputs"], target_waypoints_px=batch["waypoints_px"], heads=heads)
+        loss, terms = total_loss(
+            out, Targets(**{k: batch[k] for k in TARGET_KEYS}), weights,
+            imitation_weight=batch["imitation_weight"],
+            imitation_dropout_p=float(cfg.loss.imitation_dropout_p), generator=generator,
+        )
+        if not torch.isfinite(loss):
+            if runtime.is_main:
+                save_checkpoint(out_dir / "nonfinite.pt", checkpoint_state(step))
+            raise NonFiniteLossError(
+                f"loss is {loss.item()} at step {step} (terms: "
+                f"{ {k: round(float(v), 4) for k, v in terms.items()} }); the state before this "
+                f"step is in {out_dir / 'nonfinite.pt'}"
+            )
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        grad_norm = torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.optim.grad_clip_norm)
+        optimizer.step()
+        scheduler.step()
+        window_samples += batch["inputs"].shape[0] * runtime.world_size
+        done = step + 1
+        bar.update(1)
+        if done % cfg.log_every == 0 or done == cfg.steps:
+            now = time.perf_counter()
+            values = {f"train/{k}": float(v) for k, v in terms.items()}
+            values.update({"train/loss": float(loss.detach()),
+                           "train/lr": scheduler.get_last_lr()[0],
+                           "train/grad_norm": float(grad_norm),
+                           "train/samples_per_s": window_samples / (now - tick),
+                           "train/perturbed_share": float(batch["perturbed"].float().mean())})
+            log.log(done, values)
+            bar.set_postfix(loss=f"{float(loss.detach()):.3f}")
+            tick, window_samples = now, 0
+        if done % cfg.val_every == 0 or done in (cfg.steps, stop_at):
+            if runtime.is_main:
+                metrics = {f"{name}/{k}": v for name, vl in val_loaders.items()
+                           for k, v in validate(model, vl, raster, device,
+                                                cfg.val_batches).items()}
+                log.log(done, metrics)
+                score = metrics["val_clean/model_l2_px_mean"]
+                final = {**metrics, "step": done}
+                if score < best:
+                    best = score
+                    save_checkpoint(best_path, checkpoint_state(done))
+                save_checkpoint(last_path, checkpoint_state(done))
+            tick = time.perf_counter()
+    bar.close()
+    log.close()
+    if runtime.is_main and not final and last_path.exists():
+        final = {"step": int(load_checkpoint(last_path)["step"])}
+    return final

@@ -1,0 +1,15 @@
+dir: data/episodes
+val_fraction: 0.15
+workers: 1                 # DataLoader worker processes
+perturb_prob: 0.0          # share of training samples perturbed (M1..M4: 0.5, our choice)
+perturbed_imitation_weight: 0.1
+past_dropout_prob: 0.5
+rotation_max_deg: 25.0
+stationary_speed_mps: 0.5
+stationary_keep_fraction: 0.1
+perturbation:
+  max_offset_m: 0.5
+  max_heading_rad: 1.0471975511965976   # pi/3
+  max_curvature_per_m: 0.2
+  attempts: 5
+  min_speed_mps: 2.0

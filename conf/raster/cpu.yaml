@@ -1,0 +1,2 @@
+# 200x200 at 0.4 m/px: the paper's 80 m field of view at a quarter of the pixels.
+preset: cpu

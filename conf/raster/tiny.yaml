@@ -1,0 +1,2 @@
+# tests only: 64x64 at 1.25 m/px (the same 80 m field of view)
+preset: tiny

@@ -1,0 +1,29 @@
+# python -m chauffeurnet.train [experiment=m4] [key=value ...]
+defaults:
+  - raster: cpu
+  - model: cpu
+  - loss: default
+  - data: default
+  - optim: adamw
+  - _self_
+  - experiment: null
+
+seed: 0
+device: auto          # auto | cpu | cuda | cuda:N
+steps: 4000           # optimiser steps
+batch_size: 16
+val_every: 500        # steps between validations (and `last` checkpoints)
+val_batches: 20       # batches of each validation set (clean, perturbed) per validation
+log_every: 20
+out_dir: runs/${experiment_name}
+resume: false         # continue from out_dir/last.pt
+stop_at_step: null    # stop early at this step (state saved); resume=true continues
+threads: 0            # torch intra-op threads; 0 = torch's default
+progress: true
+experiment_name: default
+hydra:
+  run:
+    dir: outputs/train/${experiment_name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/train/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${experiment_name}

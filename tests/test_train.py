@@ -1,0 +1,81 @@
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+from chauffeurnet.training.checkpoint import load_checkpoint
+from chauffeurnet.training.loop import NonFiniteLossError, run_training
+from tests.helpers import driving_episode
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+
+@pytest.fixture(scope="module")
+def episodes(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("episodes")
+    for seed in range(4):
+        driving_episode(frames=60, seed=seed).save(folder / f"test_{seed:06d}.npz")
+    return folder
+
+
+def tiny_cfg(episodes, out_dir, *overrides):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        return compose("train", overrides=[
+            "raster=tiny", "model=tiny", f"data.dir={episodes}", f"out_dir={out_dir}",
+            "data.workers=0", "data.val_fraction=0.25", "batch_size=4", "steps=6",
+            "val_every=3", "val_batches=2", "log_every=1", "progress=false", "threads=1",
+            "optim.warmup_steps=2", *overrides])
+
+
+@pytest.mark.parametrize("experiment", ["m0", "m1", "m2", "m3", "m4"])
+def test_every_experiment_composes(experiment):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("train", overrides=[f"experiment={experiment}"])
+    expected = {"m0": (1.0, 0.0, 0.0, 0.0), "m1": (1.0, 0.0, 0.0, 0.5),
+                "m2": (1.0, 1.0, 0.0, 0.5), "m3": (0.5, 1.0, 0.0, 0.5),
+                "m4": (1.0, 1.0, 0.5, 0.5)}[experiment]
+    got = (cfg.loss.w_imit, cfg.loss.w_env, cfg.loss.imitation_dropout_p, cfg.data.perturb_prob)
+    assert got == expected
+    assert cfg.experiment_name == experiment and cfg.data.past_dropout_prob == 0.5
+
+
+def test_training_logs_and_checkpoints(episodes, tmp_path):
+    final = run_training(tiny_cfg(episodes, tmp_path, "experiment=m4"))
+    assert final["step"] == 6
+    written = {p.name for p in tmp_path.iterdir()}
+    assert {"last.pt", "best.pt", "metrics.csv", "tensorboard"} <= written
+    with (tmp_path / "metrics.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    columns = set(rows[0])
+    for term in ("waypoint", "subpixel", "heading", "speed", "box", "collision", "on_road",
+                 "geometry", "road_mask", "perception"):
+        assert f"train/{term}" in columns
+    assert "val_perturbed/model_l2_px_w9" in columns and "val_clean/cv_l2_m_mean" in columns
+    state = load_checkpoint(tmp_path / "last.pt")
+    assert state["step"] == 6 and {"optimizer", "scheduler", "rng", "config"} <= set(state)
+
+
+def test_resume_reproduces_an_uninterrupted_run(episodes, tmp_path):
+    run_training(tiny_cfg(episodes, tmp_path / "a", "experiment=m2"))
+    run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", "stop_at_step=3"))
+    assert load_checkpoint(tmp_path / "b" / "last.pt")["step"] == 3
+    run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", "resume=true"))
+    a = load_checkpoint(tmp_path / "a" / "last.pt")["model"]
+    b = load_checkpoint(tmp_path / "b" / "last.pt")["model"]
+    for name in a:
+        torch.testing.assert_close(a[name], b[name], rtol=0, atol=0, msg=name)
+
+
+def test_nonfinite_loss_stops_with_saved_state(episodes, tmp_path):
+    with pytest.raises(NonFiniteLossError, match="step 0"):
+        run_training(tiny_cfg(episodes, tmp_path, "+loss.terms.speed=nan"))
+    assert (tmp_path / "nonfinite.pt").exists()
+
+
+def test_missing_data_is_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"data\.dir"):
+        run_training(tiny_cfg(tmp_path / "nothing", tmp_path))
