@@ -79,3 +79,26 @@ def test_nonfinite_loss_stops_with_saved_state(episodes, tmp_path):
 def test_missing_data_is_named(tmp_path):
     with pytest.raises(FileNotFoundError, match=r"data\.dir"):
         run_training(tiny_cfg(tmp_path / "nothing", tmp_path))
+
+
+def _ddp_worker(rank, world_size, port, episodes, out_dir):
+    import os
+
+    os.environ.update(RANK=str(rank), WORLD_SIZE=str(world_size), LOCAL_RANK=str(rank),
+                      MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port))
+    run_training(tiny_cfg(episodes, out_dir, "experiment=m2", "steps=2", "val_every=2",
+                          "device=cpu"))
+
+
+@pytest.mark.slow
+def test_two_process_ddp_step_on_cpu(episodes, tmp_path):
+    import socket
+
+    import torch.multiprocessing as tmp
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    tmp.spawn(_ddp_worker, args=(2, port, episodes, tmp_path), nprocs=2, join=True)
+    state = load_checkpoint(tmp_path / "last.pt")
+    assert state["step"] == 2  # only rank 0 writes; both ranks stepped in lockstep
