@@ -1,0 +1,113 @@
+"""A highway-env Road that carries a signal controller and a clock, plus path look-ahead."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from highway_env.road.lane import AbstractLane
+from highway_env.road.road import Road, RoadNetwork
+
+from chauffeurnet.sim.lights import SignalController
+
+if TYPE_CHECKING:
+    from highway_env.vehicle.kinematics import Vehicle
+
+LaneIndex = tuple[str, str, int]
+Route = list[LaneIndex]
+
+
+class SignalRoad(Road):
+    """A Road whose vehicles can ask for light states at the current simulation time.
+
+    ``time_s`` is counted in ticks (``ticks * dt``) so that it lands exactly on policy-step
+    boundaries, where the env's own ``time`` is compared with it.
+    """
+
+    def __init__(
+        self,
+        network: RoadNetwork,
+        np_random: np.random.Generator,
+        signals: SignalController | None = None,
+        record_history: bool = False,
+    ) -> None:
+        super().__init__(
+            network=network,
+            np_random=np_random,
+            record_history=record_history,
+            neighbour_vehicles_connected_lanes=True,
+        )
+        self.signals = signals or SignalController({}, [])
+        self.ticks = 0
+        self.dt_s = 0.0
+
+    @property
+    def time_s(self) -> float:
+        return self.ticks * self.dt_s
+
+    def step(self, dt: float) -> None:
+        super().step(dt)
+        self.dt_s = dt
+        self.ticks += 1
+
+
+def next_lane_on_path(network: RoadNetwork, lane_index: LaneIndex, route: Route | None) -> LaneIndex | None:
+    """The lane after ``lane_index``: the route's next road, else the only road onward."""
+    _from, _to, _id = lane_index
+    onward = network.graph.get(_to, {})
+    if not onward:
+        return None
+    next_to, next_id = None, None
+    for r_from, r_to, r_id in route or []:
+        if r_from == _to:
+            next_to, next_id = r_to, r_id
+            break
+    if next_to is None:
+        if len(onward) != 1:
+            return None
+        next_to = next(iter(onward))
+    lanes = onward.get(next_to)
+    if not lanes:
+        return None
+    if next_id is None or next_id >= len(lanes):
+        if len(lanes) == len(network.graph[_from][_to]):
+            next_id = _id
+        else:  # lane counts differ: take the lane nearest to where this one ends
+            end = network.get_lane(lane_index).position(network.get_lane(lane_index).length, 0)
+            next_id = int(np.argmin([lane.distance(end) for lane in lanes]))
+    return _to, next_to, next_id
+
+
+def lanes_ahead(
+    network: RoadNetwork,
+    lane_index: LaneIndex,
+    route: Route | None,
+    position: np.ndarray,
+    horizon_m: float,
+    max_lanes: int = 8,
+) -> list[tuple[LaneIndex, AbstractLane, float]]:
+    """Lanes along the path from ``position``: (index, lane, start_m).
+
+    ``start_m`` is the distance along the path from ``position`` to the lane's start; it is
+    negative (minus the distance travelled on it) for the current lane.
+    """
+    lane = network.get_lane(lane_index)
+    s_m = lane.local_coordinates(position)[0]
+    out = [(tuple(lane_index), lane, -s_m)]
+    start_m = lane.length - s_m
+    index = tuple(lane_index)
+    while start_m < horizon_m and len(out) < max_lanes:
+        index = next_lane_on_path(network, index, route)
+        if index is None:
+            break
+        lane = network.get_lane(index)
+        out.append((index, lane, start_m))
+        start_m += lane.length
+    return out
+
+
+def is_offroad(road: Road, vehicle: Vehicle) -> bool:
+    """True when the vehicle's centre lies on no lane of the network."""
+    if vehicle.lane is not None and vehicle.lane.on_lane(vehicle.position):
+        return False
+    return not any(lane.on_lane(vehicle.position) for lane in road.network.lanes_list())

@@ -1,0 +1,1 @@
+"""One module per family of scenarios; each env documents its 20 standard variations."""
