@@ -262,4 +262,3 @@ def total_loss(
     logs["imitation_kept"] = keep.mean()
     logs["total"] = total.detach()
     return total, logs
-

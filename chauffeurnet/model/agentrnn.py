@@ -36,6 +36,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from chauffeurnet.model.blocks import PRIOR_LOGIT, DilatedBlock, step_planes
+from chauffeurnet.model.heatmap import gather_patches
 
 
 @dataclass
@@ -94,27 +95,22 @@ class AgentRNN(nn.Module):
             raise ValueError("teacher forcing needs target cells")
         b, _, h, w = features.shape
         base = self.from_features(features)  # [B, width, h, w]
-        # padded copy of the state for the 3x3 meta read-out: the 9 neighbours of flat cell i
-        # in the (h + 2) x (w + 2) padded grid are i_pad + offsets
-        row_offsets = torch.arange(3, device=features.device) * (w + 2)
-        neighbours = (row_offsets[:, None] + torch.arange(3, device=features.device)).flatten()
         one_hot_grid = torch.zeros(b, h * w, device=features.device, dtype=memory.dtype)
         memory = memory.clone()
         waypoint_logits, box_logits, regressions = [], [], []
         for k in range(self.num_steps):
-            z = base + self.from_state(torch.cat([memory, box], dim=1)) + step_planes(
-                self.step_embedding, k
+            z = (
+                base
+                + self.from_state(torch.cat([memory, box], dim=1))
+                + step_planes(self.step_embedding, k)
             )
             x = self.blocks(F.relu(z))  # [B, width, h, w]
             heads = self.heads(x)  # [B, 2, h, w]
             wp_logits, bx_logits = heads[:, 0], heads[:, 1]  # [B, h, w]
             predicted = wp_logits.detach().flatten(1).argmax(dim=1)  # [B]
             readout = predicted if target_cells is None else target_cells[:, k]
-            padded_index = (readout // w) * (w + 2) + readout % w  # top-left of the 3x3 window
-            x_pad = F.pad(x, (1, 1, 1, 1)).flatten(2)  # [B, width, (h + 2) * (w + 2)]
-            index = (padded_index[:, None] + neighbours[None]).unsqueeze(1)  # [B, 1, 9]
-            patch = x_pad.gather(2, index.expand(-1, x.shape[1], -1))  # [B, width, 9]
-            regressions.append(self.meta_fc(F.relu(self.meta_conv(patch.flatten(1)))))  # [B, 4]
+            patch = gather_patches(x, readout)  # [B, width * 9]
+            regressions.append(self.meta_fc(F.relu(self.meta_conv(patch))))  # [B, 4]
             fed = target_cells[:, k] if teacher_forcing else predicted
             # additive memory: one hard +1 at the fed-back cell, no gradient by construction
             memory = memory + one_hot_grid.scatter(1, fed[:, None], 1.0).view(b, 1, h, w)

@@ -53,3 +53,22 @@ def decode_waypoints(
     flat = waypoint_logits.flatten(2).argmax(-1)  # [B, N]
     cell = torch.stack([flat % w, flat // w], dim=-1).to(subpixel.dtype)  # [B, N, 2] (col, row)
     return (cell + subpixel) * stride
+
+
+def gather_patches(features: torch.Tensor, cells: torch.Tensor) -> torch.Tensor:
+    """The 3 x 3 neighbourhood (zeros beyond the border) of one flat cell per example.
+
+    features [B, C, h, w], cells [B] -> [B, C * 9], ordered (channel, row, col): the input of a
+    3x3 conv evaluated at that cell alone, with its weight flattened the same way. Indexes only
+    the 9 cells, rather than padding the whole map at every recurrent step.
+    """
+    h, w = features.shape[-2:]
+    offsets = torch.arange(-1, 2, device=features.device)
+    rows = (cells // w)[:, None, None] + offsets[None, :, None]  # [B, 3, 1]
+    cols = (cells % w)[:, None, None] + offsets[None, None, :]  # [B, 1, 3]
+    inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)  # [B, 3, 3]
+    batch = torch.arange(features.shape[0], device=features.device)[:, None, None]
+    # advanced indices around a slice put their dims first: [B, 3, 3, C]
+    patch = features[batch, :, rows.clamp(0, h - 1), cols.clamp(0, w - 1)]
+    patch = patch * inside.unsqueeze(-1).to(patch.dtype)
+    return patch.permute(0, 3, 1, 2).flatten(1)
