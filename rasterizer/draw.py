@@ -2,6 +2,12 @@
 
 OpenCV puts pixel centres at integer coordinates, ours at c + 0.5, so every point is shifted by
 -0.5 and passed as fixed point with ``SHIFT`` fractional bits: sub-pixel positions survive.
+
+OpenCV fills every pixel whose centre lies inside or on a polygon, rounding half up. Filled
+boxes are therefore shrunk by half a pixel on each side (``box_corners_m``) and every point is
+nudged by one fixed-point unit (1/256 px) towards smaller coordinates, so that an edge on a
+pixel centre falls on the same side at both ends: a box covering [a, b) fills exactly the
+pixels whose centres lie in [a, b), which keeps box centres within half a pixel of the truth.
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ _LIMIT_PX = float(1 << 22)
 def to_cv_fixed(points_px: np.ndarray) -> np.ndarray:
     """Continuous pixel points [..., 2] -> OpenCV fixed-point int32 [..., 2]."""
     clamped = np.clip(points_px - 0.5, -_LIMIT_PX, _LIMIT_PX)
-    return np.round(clamped * _SCALE).astype(np.int32)
+    return (np.round(clamped * _SCALE) - 1.0).astype(np.int32)
 
 
 def box_corners_m(boxes: np.ndarray, shrink_m: float = 0.0) -> np.ndarray:
