@@ -15,6 +15,7 @@ i.e. to the driver's RIGHT (world heading decreases); negative turns left.
 from __future__ import annotations
 
 import numpy as np
+from highway_env import utils
 from highway_env.vehicle.kinematics import Vehicle
 
 from chauffeurnet.sim.vehicles import TrafficVehicle
@@ -44,6 +45,7 @@ class EgoVehicle(TrafficVehicle):
     LANE_CHANGE_DELAY = 1.0  # [s]
     LIMIT_DECEL_MPS2 = 1.5
     STATIC_STANDOFF_M = 6.0  # extra gap behind a stationary obstacle, room to steer around it
+    MIN_STEER_SPEED_MPS = 2.0
     MAX_COMMAND_STEERING_RAD = np.pi / 3
     MAX_COMMAND_ACC_MPS2 = 6.0
 
@@ -74,6 +76,21 @@ class EgoVehicle(TrafficVehicle):
             self.timer += dt
             return
         super().step(dt)
+
+    def steering_control(self, target_lane_index) -> float:
+        """Stock pursuit + lateral cascade, with the speed floored at ``MIN_STEER_SPEED_MPS``:
+        near standstill the stock law divides by ~0 and bangs between full locks."""
+        lane = self.road.network.get_lane(target_lane_index)
+        s_m, lateral_m = lane.local_coordinates(self.position)
+        v_mps = max(self.speed, self.MIN_STEER_SPEED_MPS)
+        lane_heading = lane.heading_at(s_m + v_mps * self.TAU_PURSUIT)
+        lateral_speed = -self.KP_LATERAL * lateral_m
+        heading_cmd = np.arcsin(np.clip(lateral_speed / v_mps, -1, 1))
+        heading_ref = lane_heading + np.clip(heading_cmd, -np.pi / 4, np.pi / 4)
+        heading_rate = self.KP_HEADING * utils.wrap_to_pi(heading_ref - self.heading)
+        slip = np.arcsin(np.clip(self.LENGTH / 2 / v_mps * heading_rate, -1, 1))
+        steering = np.arctan(2 * np.tan(slip))
+        return float(np.clip(steering, -self.MAX_STEERING_ANGLE, self.MAX_STEERING_ANGLE))
 
     def desired_gap(self, ego_vehicle, front_vehicle=None, projected: bool = True) -> float:
         gap_m = super().desired_gap(ego_vehicle, front_vehicle, projected)

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from highway_env.road.lane import AbstractLane
 from highway_env.road.road import Road, RoadNetwork
+from highway_env.vehicle.objects import Landmark
 
 from chauffeurnet.sim.lights import SignalController
 
@@ -49,6 +50,50 @@ class SignalRoad(Road):
         super().step(dt)
         self.dt_s = dt
         self.ticks += 1
+
+
+    def neighbour_vehicles(self, vehicle: Vehicle, lane_index: LaneIndex | None = None):
+        """Stock leader / follower search over the lane and the lanes connected to it, except
+        that a connected lane pointing back the way we came (the opposite carriageway that
+        starts where an exit lane ends) is not treated as a continuation."""
+        lane_index = lane_index or vehicle.lane_index
+        if not lane_index:
+            return None, None
+        lane = self.network.get_lane(lane_index)
+        s_m = lane.local_coordinates(vehicle.position)[0]
+        _from, _to, _id = lane_index
+        searched = [(lane, 0.0)]
+        for lanes in self.network.graph.get(_to, {}).values():
+            nxt = lanes[min(_id, len(lanes) - 1)]
+            if _continues(lane.heading_at(lane.length), nxt.heading_at(0.0)):
+                searched.append((nxt, lane.length))
+        for to_dict in self.network.graph.values():
+            lanes = to_dict.get(_from)
+            if lanes:
+                prev = lanes[min(_id, len(lanes) - 1)]
+                if _continues(prev.heading_at(prev.length), lane.heading_at(0.0)):
+                    searched.append((prev, -prev.length))
+        s_front = s_rear = None
+        v_front = v_rear = None
+        for v in self.vehicles + self.objects:
+            if v is vehicle or isinstance(v, Landmark):
+                continue
+            for search_lane, offset_m in searched:
+                s_v, lat_v = search_lane.local_coordinates(v.position)
+                if not search_lane.on_lane(v.position, s_v, lat_v, margin=1):
+                    continue
+                s_v += offset_m
+                if s_m <= s_v and (s_front is None or s_v <= s_front):
+                    s_front, v_front = s_v, v
+                if s_v < s_m and (s_rear is None or s_v > s_rear):
+                    s_rear, v_rear = s_v, v
+                break
+        return v_front, v_rear
+
+
+def _continues(heading_end_rad: float, heading_start_rad: float) -> bool:
+    """A lane continues another when it does not turn back by more than 120 degrees."""
+    return abs((heading_start_rad - heading_end_rad + np.pi) % (2 * np.pi) - np.pi) < 2 * np.pi / 3
 
 
 def next_lane_on_path(network: RoadNetwork, lane_index: LaneIndex, route: Route | None) -> LaneIndex | None:

@@ -44,7 +44,7 @@ class CurvyRoadEnv(ChauffeurEnv):
     def default_config(cls) -> dict:
         config = super().default_config()
         config.update({"curves": 6, "lanes": 2, "vehicles_count": 4, "duration_s": 40.0,
-                       "destination_segment": 8})
+                       "destination_m": 400.0})
         return config
 
     def _first_radius_m(self) -> float | None:
@@ -63,8 +63,7 @@ class CurvyRoadEnv(ChauffeurEnv):
         last = 2 * self.config["curves"] + 1
         ego_lane = self._ego_lane()
         self._add_ego(("c0", "c1", ego_lane), 10.0, STRAIGHT_LIMIT_MPS * 0.8, f"c{last}")
-        end = min(self.config["destination_segment"], last)
-        self.destination = (f"c{end - 1}", f"c{end}", 0.0)
+        self.destination = self._point_along(ego_lane, self.config["destination_m"])
         rng = self.np_random
         for _ in range(self.config["vehicles_count"]):
             segment = int(rng.integers(0, 4))
@@ -75,6 +74,19 @@ class CurvyRoadEnv(ChauffeurEnv):
             self._add_traffic(index, float(rng.uniform(0.0, length_m)), 0.8 * limit, f"c{last}",
                               target_speed_mps=float(rng.uniform(0.8, 1.0)) * STRAIGHT_LIMIT_MPS,
                               min_gap_m=25.0)
+
+
+    def _point_along(self, lane: int, distance_m: float) -> tuple[str, str, float]:
+        """(from, to, s_m): ``distance_m`` along lane ``lane`` from the road's start."""
+        network = self.road.network
+        k = 0
+        while f"c{k + 1}" in network.graph.get(f"c{k}", {}):
+            length_m = network.get_lane((f"c{k}", f"c{k + 1}", lane)).length
+            if distance_m <= length_m or f"c{k + 2}" not in network.graph.get(f"c{k + 1}", {}):
+                return f"c{k}", f"c{k + 1}", min(distance_m, length_m - 1.0)
+            distance_m -= length_m
+            k += 1
+        raise ValueError("empty road")
 
 
 class RecoveryEnv(CurvyRoadEnv):
@@ -95,7 +107,7 @@ class RecoveryEnv(CurvyRoadEnv):
     @classmethod
     def default_config(cls) -> dict:
         config = super().default_config()
-        config.update({"vehicles_count": 0, "duration_s": 30.0, "destination_segment": 6,
+        config.update({"vehicles_count": 0, "duration_s": 30.0, "destination_m": 250.0,
                        "perturbation": {"lateral_m": None, "heading_rad": None, "speed_mps": None},
                        "perturbation_time_s": 0.0})
         return config
