@@ -1,0 +1,56 @@
+"""The learned planner: a training checkpoint on its inference path (no PerceptionRNN, no Road
+Mask Net), seeing exactly the raster training saw."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import torch
+
+from chauffeurnet.planning.plan import Plan
+from chauffeurnet.training.checkpoint import load_checkpoint
+from chauffeurnet.training.loop import build_model
+from rasterizer.frame import RasterConfig, world_to_pixel_matrix
+from rasterizer.rasterizer import Rasterizer
+from rasterizer.scene import Scene
+
+
+def pixel_to_agent_m(raster: RasterConfig, points_px: np.ndarray) -> np.ndarray:
+    """Continuous input pixels [..., 2] (col, row) -> agent frame metres (x fwd, y left)."""
+    agent_to_pixel = world_to_pixel_matrix(raster, np.zeros(3))  # [2, 3]
+    linear, offset = agent_to_pixel[:, :2], agent_to_pixel[:, 2]
+    return (points_px - offset) @ np.linalg.inv(linear).T
+
+
+class ChauffeurNetPlanner:
+    def __init__(self, checkpoint: str | os.PathLike, device: str = "cpu") -> None:
+        state = load_checkpoint(checkpoint, device)
+        self.name = f"chauffeurnet:{os.fspath(checkpoint)}"
+        self.device = torch.device(device)
+        self.model = build_model(state["config"]["model"], training_heads=False)
+        # The checkpoint may hold the training-only heads: the inference model has none.
+        missing, _ = self.model.load_state_dict(state["model"], strict=False)
+        if missing:
+            raise ValueError(f"checkpoint {checkpoint} lacks model weights {missing[:5]}")
+        self.model.to(self.device).eval()
+        self.raster = RasterConfig(**state["raster"])
+        self.rasterizer = Rasterizer(self.raster)
+        self.last_inputs: np.ndarray | None = None  # [C, H, W] of the latest plan, for videos
+        self.last_waypoints_px: np.ndarray | None = None  # [N, 2]
+
+    def reset(self, scenario: str, seed: int) -> None:
+        self.last_inputs = self.last_waypoints_px = None
+
+    @torch.inference_mode()
+    def plan(self, scene: Scene) -> Plan:
+        inputs = self.rasterizer.render(scene)  # [C, H, W] uint8
+        out = self.model(torch.from_numpy(inputs)[None].to(self.device))
+        waypoints_px = out.waypoints_px[0].float().cpu().numpy()  # [N, 2]
+        self.last_inputs, self.last_waypoints_px = inputs, waypoints_px
+        return Plan(
+            pixel_to_agent_m(self.raster, waypoints_px),
+            out.heading_rad[0].float().cpu().numpy().astype(np.float64),
+            np.maximum(out.speed_mps[0].float().cpu().numpy().astype(np.float64), 0.0),
+            self.raster.dt_s,
+        )

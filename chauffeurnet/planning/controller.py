@@ -1,0 +1,118 @@
+"""Plan tracking: pure pursuit for steering, a speed-profile follower for acceleration.
+
+Runs at the simulation rate between replans. The plan was made in the agent frame of the pose
+at planning time; each tick the current pose is expressed in that frame, so the controller
+keeps tracking the same path while the ego moves along it.
+
+Steering is for highway-env's kinematic bicycle (axles L/2 before and behind the centre, slip
+angle beta = atan(tan(delta) / 2) at the centre). The sign convention here is the right-handed
+one (positive steers left); ``chauffeurnet.sim`` converts to highway-env's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from chauffeurnet.planning.plan import Plan
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    lookahead_time_s: float = 0.8  # look-ahead distance = speed * this, clipped below
+    min_lookahead_m: float = 4.0
+    max_lookahead_m: float = 25.0
+    speed_time_constant_s: float = 0.5  # close the speed error over this time
+    speed_preview_s: float = 0.3  # read the planned speed this far ahead
+    max_steering_rad: float = np.pi / 4
+    max_acceleration_mps2: float = 3.0
+    max_deceleration_mps2: float = 6.0
+    vehicle_length_m: float = 5.0  # highway-env's Vehicle.LENGTH
+
+
+@dataclass(frozen=True)
+class Control:
+    steering_rad: float  # right-handed: positive steers left
+    acceleration_mps2: float
+
+
+def to_plan_frame(plan_origin: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """World pose [3] (x, y, heading) expressed in the agent frame of ``plan_origin`` [3]."""
+    dx, dy = pose[0] - plan_origin[0], pose[1] - plan_origin[1]
+    c, s = np.cos(plan_origin[2]), np.sin(plan_origin[2])
+    heading = (pose[2] - plan_origin[2] + np.pi) % (2 * np.pi) - np.pi
+    return np.array([c * dx + s * dy, -s * dx + c * dy, heading])
+
+
+def _path_with_origin(plan: Plan) -> tuple[np.ndarray, np.ndarray]:
+    """The path [N+1, 2] starting at the planning pose, and its arc length [N+1]."""
+    path = np.concatenate([np.zeros((1, 2)), plan.waypoints_m], 0)
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    return path, arc
+
+
+def lookahead_point(plan: Plan, pose: np.ndarray, distance_m: float) -> np.ndarray:
+    """The point ``distance_m`` ahead along the plan from the pose's projection onto it (plan
+    frame [2]); beyond its end the last segment is extended in a straight line."""
+    path, arc = _path_with_origin(plan)
+    if arc[-1] < 1e-3:  # a plan to stand still: aim straight ahead, the speed does the rest
+        return pose[:2] + distance_m * np.array([np.cos(pose[2]), np.sin(pose[2])])
+    # Project the pose onto the polyline: nearest point over all segments.
+    seg = np.diff(path, axis=0)  # [N, 2]
+    seg_len2 = np.maximum((seg**2).sum(1), 1e-9)
+    t = np.clip(((pose[:2] - path[:-1]) * seg).sum(1) / seg_len2, 0.0, 1.0)
+    nearest = path[:-1] + t[:, None] * seg
+    k = int(np.argmin(np.linalg.norm(nearest - pose[:2], axis=1)))
+    s_target = arc[k] + t[k] * np.sqrt(seg_len2[k]) + distance_m
+    if s_target <= arc[-1]:
+        return np.array([np.interp(s_target, arc, path[:, 0]),
+                         np.interp(s_target, arc, path[:, 1])])
+    last = next((i for i in range(len(seg) - 1, -1, -1) if seg_len2[i] > 1e-6), len(seg) - 1)
+    direction = seg[last] / np.sqrt(seg_len2[last])
+    return path[-1] + direction * (s_target - arc[-1])
+
+
+def planned_speed(plan: Plan, t_s: float, speed_now_mps: float) -> float:
+    """The plan's speed at ``t_s`` after planning (linear between steps, held after the end)."""
+    times = plan.dt_s * np.arange(0, len(plan.speeds_mps) + 1)
+    speeds = np.concatenate([[speed_now_mps], plan.speeds_mps])
+    return float(np.interp(t_s, times, speeds))
+
+
+class PurePursuitController:
+    def __init__(self, config: ControllerConfig = ControllerConfig()) -> None:
+        self.config = config
+
+    def control(
+        self,
+        plan: Plan,
+        plan_origin: np.ndarray,  # [3] world pose at planning time
+        pose: np.ndarray,  # [3] world pose now
+        speed_mps: float,
+        elapsed_s: float,  # time since the plan was made
+        speed_at_plan_mps: float,
+    ) -> Control:
+        cfg = self.config
+        local = to_plan_frame(plan_origin, pose)
+        # Pure pursuit from the rear axle, which moves along the heading without slip (the
+        # centre does not: it slips by beta), so the classic geometry holds: the rear axle's
+        # path curvature is tan(delta) / L for highway-env's bicycle with the axles L/2 off
+        # the centre.
+        half_length_m = cfg.vehicle_length_m / 2
+        forward = np.array([np.cos(local[2]), np.sin(local[2])])
+        rear = local[:2] - half_length_m * forward
+        distance_m = float(np.clip(speed_mps * cfg.lookahead_time_s, cfg.min_lookahead_m,
+                                   cfg.max_lookahead_m))
+        target = lookahead_point(plan, np.array([*rear, local[2]]), distance_m + half_length_m)
+        dx, dy = target - rear
+        y_v = -forward[1] * dx + forward[0] * dy
+        curvature = 2.0 * y_v / max(dx**2 + dy**2, 1e-6)
+        steering = np.arctan(curvature * cfg.vehicle_length_m)
+        steering = float(np.clip(steering, -cfg.max_steering_rad, cfg.max_steering_rad))
+
+        wanted = planned_speed(plan, elapsed_s + cfg.speed_preview_s, speed_at_plan_mps)
+        acceleration = (max(wanted, 0.0) - speed_mps) / cfg.speed_time_constant_s
+        acceleration = float(np.clip(acceleration, -cfg.max_deceleration_mps2,
+                                     cfg.max_acceleration_mps2))
+        return Control(steering, acceleration)

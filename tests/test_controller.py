@@ -1,0 +1,82 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from chauffeurnet.planning.controller import (
+    PurePursuitController,
+    lookahead_point,
+    planned_speed,
+    to_plan_frame,
+)
+from chauffeurnet.planning.plan import Plan
+
+
+def bicycle_step(state, steering_rad, acceleration, dt, length_m=5.0):
+    """highway-env's kinematic model in the right-handed frame (x, y, heading, speed)."""
+    x, y, h, v = state
+    beta = np.arctan(0.5 * np.tan(steering_rad))
+    x += v * np.cos(h + beta) * dt
+    y += v * np.sin(h + beta) * dt
+    h += v * np.sin(beta) / (length_m / 2) * dt
+    return np.array([x, y, h, v + acceleration * dt])
+
+
+def circle_plan(state, radius_m, speed_mps, steps=10, dt_s=0.2):
+    """The next 2 s along a left-turning circle centred at (0, radius), from the nearest point."""
+    angle = np.arctan2(state[0], radius_m - state[1])
+    future = angle + speed_mps * dt_s * np.arange(1, steps + 1) / radius_m
+    world = np.stack([radius_m * np.sin(future), radius_m - radius_m * np.cos(future)], 1)
+    c, s = np.cos(state[2]), np.sin(state[2])
+    d = world - state[:2]
+    local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], 1)
+    return Plan(local, future - state[2], np.full(steps, speed_mps), dt_s)
+
+
+@pytest.mark.parametrize("radius_m,speed_mps", [(30.0, 8.0), (60.0, 15.0), (150.0, 25.0)])
+def test_tracks_a_curve_within_0p3_m(radius_m, speed_mps):
+    controller = PurePursuitController()
+    state = np.array([0.0, 0.0, 0.0, speed_mps])
+    sim_dt, ticks_per_plan = 0.1, 2
+    errors = []
+    for tick in range(300):
+        if tick % ticks_per_plan == 0:
+            plan, origin, speed_at_plan, elapsed = circle_plan(state, radius_m, speed_mps), \
+                state[:3].copy(), state[3], 0.0
+        control = controller.control(plan, origin, state[:3], state[3], elapsed, speed_at_plan)
+        state = bicycle_step(state, control.steering_rad, control.acceleration_mps2, sim_dt)
+        elapsed += sim_dt
+        errors.append(abs(np.hypot(state[0], state[1] - radius_m) - radius_m))
+    assert np.mean(errors[50:]) < 0.3
+    assert abs(state[3] - speed_mps) < 0.2
+
+
+def test_speed_follows_a_braking_plan():
+    controller = PurePursuitController()
+    state = np.array([0.0, 0.0, 0.0, 10.0])
+    for _ in range(40):  # 4 s, replanning each tick: stop 10 m ahead
+        remaining = max(0.0, 10.0 - state[0])
+        plan = Plan(np.stack([np.linspace(0, remaining, 11)[1:], np.zeros(10)], 1), np.zeros(10),
+                    np.zeros(10))
+        control = controller.control(plan, state[:3], state[:3], state[3], 0.0, state[3])
+        state = bicycle_step(state, control.steering_rad, control.acceleration_mps2, 0.1)
+    assert state[3] < 0.5 and state[0] < 14.0
+
+
+def test_plan_frame_and_lookahead():
+    origin = np.array([10.0, 5.0, np.pi / 2])  # facing north
+    np.testing.assert_allclose(to_plan_frame(origin, np.array([10.0, 8.0, np.pi / 2])),
+                               [3.0, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(to_plan_frame(origin, np.array([8.0, 5.0, np.pi]))[:2],
+                               [0.0, 2.0], atol=1e-12)  # west of a north-facing car is its left
+    plan = Plan(np.stack([np.arange(1, 11.0), np.zeros(10)], 1), np.zeros(10), np.full(10, 5.0))
+    np.testing.assert_allclose(lookahead_point(plan, np.array([2.0, 0.5, 0.0]), 3.0), [5.0, 0.0])
+    np.testing.assert_allclose(lookahead_point(plan, np.array([9.0, 0.0, 0.0]), 4.0), [13.0, 0.0])
+    assert planned_speed(plan, 0.1, 3.0) == pytest.approx(4.0)
+
+
+def test_plan_rejects_bad_arrays():
+    with pytest.raises(ValueError, match="disagree"):
+        Plan(np.zeros((10, 2)), np.zeros(9), np.zeros(10))
+    with pytest.raises(ValueError, match="NaN"):
+        Plan(np.full((10, 2), np.nan), np.zeros(10), np.zeros(10))
