@@ -90,7 +90,8 @@ def run_expert_episode(job: EpisodeJob) -> Episode:
     env = gymnasium.make(env_id(job.scenario), config={**job.env_config, "ego": "expert"})
     try:
         env.reset(seed=job.seed)
-        recorder = Recorder(env, scenario=job.scenario, seed=job.seed)
+        recorder = Recorder(env)
+        recorder.episode.scenario = job.scenario  # the short name, as in file names
         recorder.record()
         for _ in range(job.max_steps):
             _, _, terminated, truncated, _ = env.step(None)
