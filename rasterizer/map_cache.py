@@ -19,15 +19,6 @@ from rasterizer.frame import transform_points
 from rasterizer.map_layers import MAP_LAYERS, MapGeometry, draw_map_layers
 
 
-def _as_3x3(matrix: np.ndarray) -> np.ndarray:
-    return np.vstack([matrix, [0.0, 0.0, 1.0]])
-
-
-# continuous pixel <-> OpenCV pixel (centres at integers)
-_CV_TO_CONTINUOUS = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, 0.5], [0.0, 0.0, 1.0]])
-_CONTINUOUS_TO_CV = np.array([[1.0, 0.0, -0.5], [0.0, 1.0, -0.5], [0.0, 0.0, 1.0]])
-
-
 class MapTileCache:
     """Tiles [5, T, T] (``MAP_LAYERS``) of one map at one resolution.
 
@@ -43,13 +34,17 @@ class MapTileCache:
         self.pixel_size_m = pixel_size_m
         self.tile_px = tile_px
         self.max_tiles = max_tiles
-        self._tiles: OrderedDict[tuple[int, int], np.ndarray | None] = OrderedDict()
+        # (i, j) -> (tile [5, T, T], content box [4] col0, row0, col1, row1), None when empty
+        self._tiles: OrderedDict[tuple[int, int], tuple[np.ndarray, np.ndarray] | None] = \
+            OrderedDict()
         inv = 1.0 / pixel_size_m
         self._world_to_cache = np.array([[inv, 0.0, 0.0], [0.0, -inv, 0.0]])  # [2, 3]
         self._cache_to_world = np.array([[pixel_size_m, 0.0, 0.0], [0.0, -pixel_size_m, 0.0]])
 
-    def tile(self, i: int, j: int) -> np.ndarray | None:
-        """Tile (i, j), drawn on first use; None where no lane comes near it."""
+    def tile(self, i: int, j: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """Tile (i, j) and the box [4] (col0, row0, col1, row1) of its non-zero pixels, drawn on
+        first use; None where nothing is drawn. Warping only the content box matters on
+        highways, where a band of road crosses tiles that are mostly empty."""
         key = (i, j)
         if key in self._tiles:
             self._tiles.move_to_end(key)
@@ -65,16 +60,19 @@ class MapTileCache:
             corners_m[:, 0].max() + margin_m, corners_m[:, 1].max() + margin_m,
         ])
         lanes = self.geometry.lanes_near(bounds_m)
-        tile: np.ndarray | None = None
+        entry: tuple[np.ndarray, np.ndarray] | None = None
         if lanes or self.geometry.stop_lines_m:
             tile = np.zeros((len(MAP_LAYERS), size, size), np.uint8)
             draw_map_layers(tile, self.geometry, world_to_tile, self.pixel_size_m, lanes)
-            if not tile.any():
-                tile = None
-        self._tiles[key] = tile
+            used = tile.any(0)  # [T, T]
+            rows, cols = np.flatnonzero(used.any(1)), np.flatnonzero(used.any(0))
+            if len(rows):
+                box = np.array([cols[0], rows[0], cols[-1] + 1, rows[-1] + 1], np.float64)
+                entry = (tile, box)
+        self._tiles[key] = entry
         if len(self._tiles) > self.max_tiles:
             self._tiles.popitem(last=False)
-        return tile
+        return entry
 
     def warp(self, world_to_dst: np.ndarray, outputs: Sequence[tuple[int, np.ndarray]]) -> None:
         """Sample layers into same-sized images: ``outputs`` holds (layer index, dst [H, W]).
@@ -85,37 +83,35 @@ class MapTileCache:
         if not outputs:
             return
         height_px, width_px = outputs[0][1].shape
-        dst_from_world = _as_3x3(world_to_dst)
-        world_from_dst = np.linalg.inv(dst_from_world)
+        size = self.tile_px
+        # dst = A cache + b (continuous pixels of both)
+        a = world_to_dst[:, :2] @ self._cache_to_world[:, :2]  # [2, 2]
+        b = world_to_dst[:, 2]
+        a_inv = np.linalg.inv(a)
         view_corners = np.array([[0, 0], [width_px, 0], [width_px, height_px], [0, height_px]],
                                 np.float64)
-        cache_corners = transform_points(
-            (_as_3x3(self._world_to_cache) @ world_from_dst)[:2], view_corners
-        )
-        size = self.tile_px
+        cache_corners = (view_corners - b) @ a_inv.T
         i_lo, j_lo = np.floor(cache_corners.min(0) / size).astype(int)
         i_hi, j_hi = np.floor(cache_corners.max(0) / size).astype(int)
-        dst_from_cache = dst_from_world @ _as_3x3(self._cache_to_world)
-        tile_corners = np.array([[0, 0], [size, 0], [size, size], [0, size]], np.float64)
         for j in range(j_lo, j_hi + 1):
             for i in range(i_lo, i_hi + 1):
-                tile = self.tile(i, j)
-                if tile is None:
+                entry = self.tile(i, j)
+                if entry is None:
                     continue
-                # tile pixels -> destination pixels, continuous
-                dst_from_tile = dst_from_cache @ np.array(
-                    [[1.0, 0.0, i * size], [0.0, 1.0, j * size], [0.0, 0.0, 1.0]]
-                )
-                footprint = transform_points(dst_from_tile[:2], tile_corners)
-                c0, r0 = np.maximum(np.floor(footprint.min(0)).astype(int) - 1, 0)
-                c1 = min(int(np.ceil(footprint[:, 0].max())) + 1, width_px)
-                r1 = min(int(np.ceil(footprint[:, 1].max())) + 1, height_px)
+                tile, (c_lo, r_lo, c_hi, r_hi) = entry
+                # tile pixel p -> destination pixel A p + offset (continuous)
+                offset = a @ np.array([i * size, j * size]) + b
+                content = np.array([[c_lo, r_lo], [c_hi, r_lo], [c_hi, r_hi], [c_lo, r_hi]])
+                footprint = content @ a.T + offset
+                lo = footprint.min(0)
+                hi = footprint.max(0)
+                c0, r0 = max(int(lo[0]) - 1, 0), max(int(lo[1]) - 1, 0)
+                c1, r1 = min(int(hi[0]) + 2, width_px), min(int(hi[1]) + 2, height_px)
                 if c0 >= c1 or r0 >= r1:
                     continue
-                roi_from_cv_tile = (
-                    np.array([[1.0, 0.0, -c0], [0.0, 1.0, -r0], [0.0, 0.0, 1.0]])
-                    @ _CONTINUOUS_TO_CV @ dst_from_tile @ _CV_TO_CONTINUOUS
-                )[:2]
+                # OpenCV pixel centres are at integers: continuous = cv + 0.5 on both sides
+                shift = a @ np.array([0.5, 0.5]) + offset - 0.5 - np.array([c0, r0])
+                roi_from_cv_tile = np.concatenate([a, shift[:, None]], 1)
                 for layer, dst in outputs:
                     cv2.warpAffine(
                         tile[layer], roi_from_cv_tile, (c1 - c0, r1 - r0), dst=dst[r0:r1, c0:c1],

@@ -19,7 +19,15 @@ from collections import OrderedDict
 import cv2
 import numpy as np
 
-from rasterizer.draw import box_corners_m, draw_points, draw_polyline, fill_convex
+from rasterizer.draw import (
+    SHIFT,
+    box_corners_m,
+    draw_points,
+    draw_polyline,
+    fill_convex,
+    in_view,
+    to_cv_fixed,
+)
 from rasterizer.frame import RasterConfig, transform_points, world_to_pixel_matrix
 from rasterizer.map_cache import MapTileCache
 from rasterizer.map_layers import MAP_LAYERS, MapGeometry
@@ -105,14 +113,15 @@ class Rasterizer:
         fill_convex(out[self._index["agent_box"]],
                     transform_points(world_to_px, box_corners_m(ego_box, shrink_m)), BOX_LEVEL)
 
-        agents, valid = _last_rows(scene.agents, cfg.history_steps), \
-            _last_rows(scene.agents_valid, cfg.history_steps)
-        first = cfg.history_steps - len(agents)  # older frames the scene lacks stay empty
-        for t in range(len(agents)):
-            boxes = agents[t][valid[t]]
-            if len(boxes):
-                corners = transform_points(world_to_px, box_corners_m(boxes, shrink_m))
-                fill_convex(out[self._objects.start + first + t], corners, BOX_LEVEL)
+        agents = _last_rows(scene.agents, cfg.history_steps)  # [T', A, 5]
+        valid = _last_rows(scene.agents_valid, cfg.history_steps)  # [T', A]
+        # one batch for every step; older frames the scene lacks stay empty
+        steps, _ = np.nonzero(valid)
+        channels = self._objects.start + cfg.history_steps - len(agents) + steps
+        corners = transform_points(world_to_px, box_corners_m(agents[valid], shrink_m))
+        keep = in_view(corners, cfg.image_size_px)
+        for channel, polygon in zip(channels[keep], to_cv_fixed(corners[keep]), strict=True):
+            cv2.fillConvexPoly(out[channel], polygon, BOX_LEVEL, cv2.LINE_8, SHIFT)
 
         poses = np.asarray(scene.past_poses, np.float64).reshape(-1, 3)[-(cfg.pose_steps + 1):]
         draw_points(out[self._index["past_poses"]], transform_points(world_to_px, poses[:, :2]),
