@@ -69,6 +69,27 @@ def fill_convex(image: np.ndarray, polygons_px: np.ndarray, value: int) -> None:
         cv2.fillConvexPoly(image, polygon, value, cv2.LINE_8, SHIFT)
 
 
+def fill_boxes(
+    images: np.ndarray,
+    boxes: np.ndarray,
+    image_index: np.ndarray,
+    world_to_px: np.ndarray,
+    shrink_m: float,
+    value: int,
+) -> None:
+    """Fill boxes [M, 5] (world x, y, heading, length, width) into images[image_index] [K, H, W].
+
+    One batch for all boxes of all images: the per-box work left in Python is the OpenCV call.
+    ``shrink_m`` is one pixel's size in metres (see ``box_corners_m``).
+    """
+    if len(boxes) == 0:
+        return
+    corners = box_corners_m(boxes, shrink_m) @ world_to_px[:, :2].T + world_to_px[:, 2]
+    keep = in_view(corners, (images.shape[2], images.shape[1]))
+    for k, polygon in zip(image_index[keep], to_cv_fixed(corners[keep]), strict=True):
+        cv2.fillConvexPoly(images[k], polygon, value, cv2.LINE_8, SHIFT)
+
+
 def fill_polygon(image: np.ndarray, polygon_px: np.ndarray, value: int) -> None:
     """Fill one simple (possibly concave) polygon [P, 2] (pixel)."""
     if len(polygon_px) >= 3:
@@ -81,6 +102,23 @@ def draw_polyline(image: np.ndarray, points_px: np.ndarray, value: int, thicknes
         cv2.polylines(
             image, [to_cv_fixed(points_px)], False, value, thickness_px, cv2.LINE_8, SHIFT
         )
+
+
+def visible_runs(points_px: np.ndarray, size_px: tuple[int, int], margin_px: float) -> list:
+    """The stretches [Q, 2] of a polyline [P, 2] whose segments come within ``margin_px`` of a
+    (W, H) image: a 1 km route is mostly off screen, and thick lines cost per segment."""
+    if len(points_px) < 2:
+        return []
+    a, b = points_px[:-1], points_px[1:]
+    lo, hi = np.minimum(a, b) - margin_px, np.maximum(a, b) + margin_px
+    near = (hi[:, 0] >= 0) & (lo[:, 0] < size_px[0]) & (hi[:, 1] >= 0) & (lo[:, 1] < size_px[1])
+    segments = np.flatnonzero(near)
+    if len(segments) == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(segments) > 1)
+    starts = np.concatenate([[segments[0]], segments[breaks + 1]])
+    ends = np.concatenate([segments[breaks], [segments[-1]]])
+    return [points_px[s : e + 2] for s, e in zip(starts, ends, strict=True)]
 
 
 def draw_points(image: np.ndarray, points_px: np.ndarray, value: int) -> None:

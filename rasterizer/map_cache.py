@@ -28,7 +28,7 @@ class MapTileCache:
     """
 
     def __init__(
-        self, geometry: MapGeometry, pixel_size_m: float, tile_px: int = 256, max_tiles: int = 256
+        self, geometry: MapGeometry, pixel_size_m: float, tile_px: int = 512, max_tiles: int = 64
     ) -> None:
         self.geometry = geometry
         self.pixel_size_m = pixel_size_m

@@ -19,15 +19,7 @@ from collections import OrderedDict
 import cv2
 import numpy as np
 
-from rasterizer.draw import (
-    SHIFT,
-    box_corners_m,
-    draw_points,
-    draw_polyline,
-    fill_convex,
-    in_view,
-    to_cv_fixed,
-)
+from rasterizer.draw import draw_points, draw_polyline, fill_boxes, visible_runs
 from rasterizer.frame import RasterConfig, transform_points, world_to_pixel_matrix
 from rasterizer.map_cache import MapTileCache
 from rasterizer.map_layers import MAP_LAYERS, MapGeometry
@@ -59,7 +51,7 @@ def stack_channel_names(history_steps: int, dt_s: float) -> list[str]:
 class Rasterizer:
     """Renders Scenes for one RasterConfig; keeps map tiles cached by ``map.map_id``."""
 
-    def __init__(self, config: RasterConfig, tile_px: int = 256, max_tiles_per_map: int = 256):
+    def __init__(self, config: RasterConfig, tile_px: int = 512, max_tiles_per_map: int = 64):
         self.config = config
         self._tile_px = tile_px
         self._max_tiles = max_tiles_per_map
@@ -105,23 +97,18 @@ class Rasterizer:
 
         route_px = max(1, round(ROUTE_WIDTH_M / cfg.pixel_size_m))
         route = np.asarray(scene.route_m, np.float64).reshape(-1, 2)
-        draw_polyline(out[self._index["route"]], transform_points(world_to_px, route),
-                      ROUTE_LEVEL, route_px)
+        for run in visible_runs(transform_points(world_to_px, route), cfg.image_size_px, route_px):
+            draw_polyline(out[self._index["route"]], run, ROUTE_LEVEL, route_px)
 
         ego_box = np.array([[*scene.ego_pose[:3], scene.ego_length_m, scene.ego_width_m]])
-        shrink_m = cfg.pixel_size_m
-        fill_convex(out[self._index["agent_box"]],
-                    transform_points(world_to_px, box_corners_m(ego_box, shrink_m)), BOX_LEVEL)
-
         agents = _last_rows(scene.agents, cfg.history_steps)  # [T', A, 5]
         valid = _last_rows(scene.agents_valid, cfg.history_steps)  # [T', A]
-        # one batch for every step; older frames the scene lacks stay empty
         steps, _ = np.nonzero(valid)
+        # older frames the scene lacks stay empty
         channels = self._objects.start + cfg.history_steps - len(agents) + steps
-        corners = transform_points(world_to_px, box_corners_m(agents[valid], shrink_m))
-        keep = in_view(corners, cfg.image_size_px)
-        for channel, polygon in zip(channels[keep], to_cv_fixed(corners[keep]), strict=True):
-            cv2.fillConvexPoly(out[channel], polygon, BOX_LEVEL, cv2.LINE_8, SHIFT)
+        boxes = np.concatenate([ego_box, agents[valid]], 0)
+        channels = np.concatenate([[self._index["agent_box"]], channels])
+        fill_boxes(out, boxes, channels, world_to_px, cfg.pixel_size_m, BOX_LEVEL)
 
         poses = np.asarray(scene.past_poses, np.float64).reshape(-1, 3)[-(cfg.pose_steps + 1):]
         draw_points(out[self._index["past_poses"]], transform_points(world_to_px, poses[:, :2]),

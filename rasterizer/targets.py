@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rasterizer.draw import box_corners_m, fill_convex
+from rasterizer.draw import fill_boxes, fill_convex
 from rasterizer.frame import RasterConfig, transform_points, world_to_pixel_matrix, wrap_angle_rad
 from rasterizer.scene import Scene
 
@@ -92,17 +92,16 @@ def build_targets(
     speeds[:k_valid] = future[:, 3]
 
     ego_boxes = np.zeros((n, target_h, target_w), np.uint8)
-    for k in range(k_valid):
-        box = np.array([[*future[k, :3], scene.ego_length_m, scene.ego_width_m]])
-        fill_convex(ego_boxes[k], transform_points(world_to_cell, box_corners_m(box, shrink_m)), 1)
+    sizes = np.tile([scene.ego_length_m, scene.ego_width_m], (k_valid, 1))
+    fill_boxes(ego_boxes, np.concatenate([future[:, :3], sizes], 1), np.arange(k_valid),
+               world_to_cell, shrink_m, 1)
 
     object_boxes = np.zeros((n, target_h, target_w), np.uint8)
     if scene.future_agents is not None and scene.future_agents_valid is not None:
-        for k in range(min(n, len(scene.future_agents))):
-            boxes = scene.future_agents[k][scene.future_agents_valid[k]]
-            if len(boxes):
-                corners = transform_points(world_to_cell, box_corners_m(boxes, shrink_m))
-                fill_convex(object_boxes[k], corners, 1)
+        valid_agents = scene.future_agents_valid[:n]  # [N', A]
+        steps, _ = np.nonzero(valid_agents)
+        fill_boxes(object_boxes, scene.future_agents[:n][valid_agents], steps, world_to_cell,
+                   shrink_m, 1)
 
     geometry_mask = np.zeros((target_h, target_w), np.uint8)
     path_poses = np.concatenate([np.asarray(scene.ego_pose, np.float64)[None, :3], future[:, :3]])

@@ -167,3 +167,15 @@ def test_nan_and_inf_name_the_object() -> None:
         r.render(scene(bad))
     with pytest.raises(ValueError, match="past pose 0"):
         r.render(scene(empty_map(), past_poses=np.array([[np.inf, 0, 0], [0, 0, 0.0]])))
+
+
+def test_route_off_screen_stretches_are_dropped_not_lost() -> None:
+    """A route that leaves the view and comes back is drawn in both visible stretches."""
+    r = Rasterizer(PAPER)
+    route = np.array([[-500.0, 0.0], [0.0, 0.0], [10.0, 0.0], [10.0, 500.0], [20.0, 500.0],
+                      [20.0, 0.0], [30.0, 0.0]])
+    image = r.render(scene(empty_map(), route_m=route))[r.channel_index("route")]
+    u0, v0 = PAPER.ego_pixel
+    assert image[v0, u0] == 255 and image[v0 - 75, u0] == 255  # 0..10 m and 20..30 m
+    assert image[v0 - 50, u0 - 150] == 255  # the leg going north at x = 10 m
+    assert image[v0 + 60, u0] == 255  # behind the ego, from the far-away first point
