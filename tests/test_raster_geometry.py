@@ -176,6 +176,7 @@ def test_route_off_screen_stretches_are_dropped_not_lost() -> None:
                       [20.0, 0.0], [30.0, 0.0]])
     image = r.render(scene(empty_map(), route_m=route))[r.channel_index("route")]
     u0, v0 = PAPER.ego_pixel
-    assert image[v0, u0] == 255 and image[v0 - 75, u0] == 255  # 0..10 m and 20..30 m
+    assert image[v0, u0] == 255 and image[v0 - 125, u0] == 255  # 0..10 m and 20..30 m
+    assert image[v0 - 75, u0] == 0  # 15 m ahead: the route is away north
     assert image[v0 - 50, u0 - 150] == 255  # the leg going north at x = 10 m
     assert image[v0 + 60, u0] == 255  # behind the ego, from the far-away first point
