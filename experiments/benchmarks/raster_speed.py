@@ -43,16 +43,18 @@ def record_scenes(frames: int, seed: int = 0) -> tuple[gym.Env, list[Scene]]:
     return env, scenes
 
 
-def median_ms(run: Callable[[int], object], count: int, repeats: int) -> float:
-    """Median over ``repeats`` of the mean time of ``count`` calls run(0..count-1)."""
+def median_ms(run: Callable[[int], object], count: int, repeats: int) -> tuple[float, float]:
+    """Medians over ``repeats`` of the mean wall-clock and process CPU milliseconds of
+    ``count`` calls run(0..count-1). On a shared machine the CPU time is the steadier one."""
     run(0)
-    means = []
+    wall, cpu = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         for k in range(count):
             run(k)
-        means.append((time.perf_counter() - start) / count * 1e3)
-    return statistics.median(means)
+        wall.append((time.perf_counter() - start) / count * 1e3)
+        cpu.append((time.process_time() - start_cpu) / count * 1e3)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def main() -> None:
@@ -67,7 +69,7 @@ def main() -> None:
     print(f"scene: highway-v0, {n_agents} other vehicles, {len(scenes[0].map.lanes)} lanes "
           f"({n_points} centre-line points), {len(scenes)} frames, {args.repeats} repeats")
 
-    results: dict[str, float] = {}
+    results: dict[str, tuple[float, float]] = {}
     for name in ("paper", "cpu"):
         config = RasterConfig.preset(name)
         rasterizer = Rasterizer(config)
@@ -92,13 +94,15 @@ def main() -> None:
     frame = env.render()
     print(f"  highway-env render returns {frame.shape} {frame.dtype}")
 
-    for key, value in results.items():
-        print(f"{key:34s} {value:8.3f} ms/frame")
-    paper = results["inputs paper"]
-    print(f"reference / inputs (paper)         {results['reference paper'] / paper:8.1f}x")
-    print(f"reference / inputs (cpu)           "
-          f"{results['reference cpu'] / results['inputs cpu']:8.1f}x")
-    print(f"highway-env / inputs (paper)       {results['highway-env render 400x400'] / paper:8.1f}x")
+    print(f"{'median ms per frame':34s} {'wall':>8s} {'cpu':>8s}")
+    for key, (wall, cpu) in results.items():
+        print(f"{key:34s} {wall:8.3f} {cpu:8.3f}")
+    for label, slow, fast in (("reference / inputs (paper)", "reference paper", "inputs paper"),
+                              ("reference / inputs (cpu)", "reference cpu", "inputs cpu"),
+                              ("highway-env / inputs (paper)", "highway-env render 400x400",
+                               "inputs paper")):
+        ratios = [results[slow][k] / results[fast][k] for k in (0, 1)]
+        print(f"{label:34s} {ratios[0]:7.1f}x {ratios[1]:7.1f}x")
     env.close()
 
 
