@@ -110,3 +110,13 @@ def test_deterministic_given_seed() -> None:
 def test_unknown_preset() -> None:
     with pytest.raises(KeyError, match="tiny"):
         model_preset("huge")
+
+
+def test_bf16_autocast_keeps_regressions_in_fp32() -> None:
+    model = make_model().eval()
+    raster = random_raster(2, (64, 64))
+    with torch.inference_mode(), torch.autocast("cpu", dtype=torch.bfloat16):
+        out = model(raster)
+    assert out.waypoint_logits.dtype == torch.bfloat16  # the convolutions did run in bf16
+    for field in ("subpixel", "heading_rad", "speed_mps", "waypoints_px"):
+        assert getattr(out, field).dtype == torch.float32, field

@@ -109,8 +109,11 @@ class AgentRNN(nn.Module):
             wp_logits, bx_logits = heads[:, 0], heads[:, 1]  # [B, h, w]
             predicted = wp_logits.detach().flatten(1).argmax(dim=1)  # [B]
             readout = predicted if target_cells is None else target_cells[:, k]
-            patch = gather_patches(x, readout)  # [B, width * 9]
-            regressions.append(self.meta_fc(F.relu(self.meta_conv(patch))))  # [B, 4]
+            patch = gather_patches(x, readout).float()  # [B, width * 9]
+            # fp32 even under bf16 autocast: bf16 keeps 8 bits, ~0.1 m/s at highway speed; the
+            # head sees B x 9 cells, so its cost does not matter
+            with torch.autocast(device_type=x.device.type, enabled=False):
+                regressions.append(self.meta_fc(F.relu(self.meta_conv(patch))))  # [B, 4]
             fed = target_cells[:, k] if teacher_forcing else predicted
             # additive memory: one hard +1 at the fed-back cell, no gradient by construction
             memory = memory + one_hot_grid.scatter(1, fed[:, None], 1.0).view(b, 1, h, w)

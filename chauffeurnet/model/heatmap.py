@@ -48,11 +48,11 @@ def decode_waypoints(
     waypoint_logits: torch.Tensor, subpixel: torch.Tensor, stride: int
 ) -> torch.Tensor:
     """Arg-max cell of each heatmap [B, N, h, w] plus its sub-pixel offset [B, N, 2] (cell units)
-    -> waypoints [B, N, 2] (col, row) in input pixels."""
+    -> waypoints [B, N, 2] (col, row) in input pixels, float32 (bf16 would round to ~1 px)."""
     w = waypoint_logits.shape[-1]
     flat = waypoint_logits.flatten(2).argmax(-1)  # [B, N]
-    cell = torch.stack([flat % w, flat // w], dim=-1).to(subpixel.dtype)  # [B, N, 2] (col, row)
-    return (cell + subpixel) * stride
+    cell = torch.stack([flat % w, flat // w], dim=-1).float()  # [B, N, 2] (col, row)
+    return (cell + subpixel.float()) * stride
 
 
 def gather_patches(features: torch.Tensor, cells: torch.Tensor) -> torch.Tensor:

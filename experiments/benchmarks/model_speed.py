@@ -1,0 +1,192 @@
+"""Model speed on this machine: parameters, FLOPs, training throughput, planning-step latency.
+
+    python experiments/benchmarks/model_speed.py [--rounds 7] [--no-compile] [--compile-training]
+
+Per preset: parameter count and FLOPs of one sample (FeatureNet + AgentRNN at inference; plus
+PerceptionRNN and Road Mask Net, the training graph), training samples/s (forward + backward +
+Adam step with every loss term, batch 16) and the latency of one planning step (FeatureNet +
+AgentRNN, N = 10, batch 1, ``torch.inference_mode``). The rasterizer's time is not included:
+see the rasterizer's own benchmark.
+
+Variants are timed in interleaved rounds (each round times every variant once) and reported as
+the median over rounds, so load from other processes on the shared cores hits all of them alike.
+The baseline of each table is the plain eager fp32 model in NCHW memory format; ratios are
+baseline time / variant time (higher is faster).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+
+import torch
+from torch.utils.flop_counter import FlopCounterMode
+
+from chauffeurnet.losses import LossWeights, Targets, total_loss
+from chauffeurnet.model import TRAINING_HEADS, ChauffeurNet, model_preset
+
+TRAIN_BATCH = 16
+GOALS = {"cpu": (50.0, 50.0), "paper": (None, 160.0)}  # (training samples/s, latency ms)
+
+
+def build(preset: str, channels_last: bool = True) -> ChauffeurNet:
+    torch.manual_seed(0)
+    return ChauffeurNet(**model_preset(preset), channels_last=channels_last)
+
+
+def random_batch(model: ChauffeurNet, batch: int) -> tuple[torch.Tensor, Targets]:
+    """A uint8 raster and targets with plausible densities (the values do not change speed)."""
+    g = torch.Generator().manual_seed(0)
+    (height_px, width_px), (h, w), n = model.image_size_px, model.grid_hw, model.num_steps
+    raster = torch.randint(0, 256, (batch, 17, height_px, width_px), dtype=torch.uint8, generator=g)
+    targets = Targets(
+        ego_boxes=(torch.rand(batch, n, h, w, generator=g) > 0.99).float(),
+        object_boxes=(torch.rand(batch, n, h, w, generator=g) > 0.98).float(),
+        road_mask=(torch.rand(batch, h, w, generator=g) > 0.5).float(),
+        geometry_mask=(torch.rand(batch, h, w, generator=g) > 0.8).float(),
+        waypoints_px=torch.rand(batch, n, 2, generator=g) * width_px,
+        headings_rad=torch.randn(batch, n, generator=g) * 0.1,
+        speeds_mps=torch.rand(batch, n, generator=g) * 30.0,
+        valid=torch.ones(batch, n, dtype=torch.bool),
+    )
+    return raster, targets
+
+
+def flops_per_sample(model: ChauffeurNet, heads: tuple[str, ...]) -> float:
+    raster, _ = random_batch(model, 1)
+    counter = FlopCounterMode(display=False)
+    with torch.inference_mode(), counter:
+        model.eval()(raster, heads=heads)
+    return float(counter.get_total_flops())
+
+
+def train_step(
+    preset: str, channels_last: bool, bf16: bool, heads: tuple[str, ...], compiled: bool
+) -> Callable[[], None]:
+    """One optimiser step on a fixed batch, as the trainer will run it."""
+    model = build(preset, channels_last).train()
+    raster, targets = random_batch(model, TRAIN_BATCH)
+    optimizer = torch.optim.Adam(model.parameters(), lr=1e-4)
+    forward = torch.compile(model) if compiled else model
+    weights = LossWeights() if heads else LossWeights(environment=0.0)
+    generator = torch.Generator().manual_seed(0)
+    imitation_weight = torch.ones(TRAIN_BATCH)
+
+    def step() -> None:
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            out = forward(raster, targets.waypoints_px, heads=heads)
+        loss, _ = total_loss(out, targets, weights, imitation_weight, 0.5, generator)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+
+    return step
+
+
+def plan_step(preset: str, channels_last: bool, bf16: bool, compiled: bool) -> Callable[[], None]:
+    """One planning step at batch 1: FeatureNet + AgentRNN (N = 10), decoded waypoints."""
+    model = build(preset, channels_last).eval()
+    raster, _ = random_batch(model, 1)
+    forward = torch.compile(model) if compiled else model
+
+    def step() -> None:
+        with torch.inference_mode(), torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            forward(raster).waypoints_px.float()
+
+    return step
+
+
+def median_seconds(
+    variants: dict[str, Callable[[], None]], rounds: int, calls: int
+) -> dict[str, float]:
+    """Median over interleaved rounds of the mean time of ``calls`` calls; warm-up first (this is
+    where torch.compile compiles, reported separately)."""
+    for name, fn in variants.items():
+        start = time.perf_counter()
+        fn()
+        fn()
+        print(f"  warm-up {name}: {time.perf_counter() - start:.1f} s", flush=True)
+    samples: dict[str, list[float]] = {name: [] for name in variants}
+    for _ in range(rounds):
+        for name, fn in variants.items():
+            start = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            samples[name].append((time.perf_counter() - start) / calls)
+    return {name: statistics.median(values) for name, values in samples.items()}
+
+
+def report(title: str, seconds: dict[str, float], per_call_samples: int, goal: float | None):
+    baseline = next(iter(seconds.values()))
+    print(f"\n{title}")
+    for name, s in seconds.items():
+        if per_call_samples > 1:
+            figure = f"{per_call_samples / s:7.1f} samples/s"
+            meets = goal is not None and per_call_samples / s >= goal
+        else:
+            figure = f"{1000 * s:7.1f} ms"
+            meets = goal is not None and 1000 * s <= goal
+        mark = f"  goal {'met' if meets else 'MISSED'}" if goal is not None else ""
+        print(f"  {name:<34} {figure}   x{baseline / s:4.2f}{mark}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=7)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--no-compile", action="store_true", help="skip torch.compile variants")
+    # compiling the training graph (10 unrolled steps, forward and backward) took 256 s on the
+    # 2-core CPU and was no faster afterwards, so it is opt-in
+    parser.add_argument("--compile-training", action="store_true")
+    parser.add_argument("--presets", nargs="+", default=["cpu", "paper"])
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    compile_ = not args.no_compile
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, batch {TRAIN_BATCH}")
+
+    for preset in args.presets:
+        model = build(preset)
+        params = sum(p.numel() for p in model.parameters())
+        infer_gflop = flops_per_sample(model, ()) / 1e9
+        train_gflop = flops_per_sample(model, TRAINING_HEADS) / 1e9
+        size = model.image_size_px
+        print(
+            f"\n== preset {preset}: {size[0]}x{size[1]} px, stride {model.stride}, heatmap "
+            f"{model.grid_hw[0]}x{model.grid_hw[1]}; {params / 1e3:.0f} k parameters; "
+            f"forward {infer_gflop:.3f} GFLOP/sample (inference), {train_gflop:.3f} with the "
+            "training heads"
+        )
+        goal_train, goal_latency = GOALS.get(preset, (None, None))
+        heads = TRAINING_HEADS
+        train_variants = {
+            "eager fp32 NCHW (baseline)": train_step(preset, False, False, heads, False),
+            "eager fp32 channels_last": train_step(preset, True, False, heads, False),
+            "eager bf16 channels_last": train_step(preset, True, True, heads, False),
+            "eager bf16 channels_last, no aux": train_step(preset, True, True, (), False),
+        }
+        if args.compile_training:
+            train_variants["compiled bf16 channels_last"] = train_step(
+                preset, True, True, heads, True
+            )
+        seconds = median_seconds(train_variants, args.rounds, calls=2)
+        report(
+            f"training, all heads unless 'no aux' (M0/M1 run no auxiliary head), {preset}",
+            seconds,
+            TRAIN_BATCH,
+            goal_train,
+        )
+        plan_variants = {
+            "eager fp32 NCHW (baseline)": plan_step(preset, False, False, False),
+            "eager fp32 channels_last": plan_step(preset, True, False, False),
+            "eager bf16 channels_last": plan_step(preset, True, True, False),
+        }
+        if compile_:
+            plan_variants["compiled fp32 channels_last"] = plan_step(preset, True, False, True)
+        seconds = median_seconds(plan_variants, args.rounds, calls=10)
+        report(f"planning step latency, batch 1, {preset}", seconds, 1, goal_latency)
+
+
+if __name__ == "__main__":
+    main()
