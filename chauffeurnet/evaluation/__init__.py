@@ -1,0 +1,1 @@
+"""Closed-loop evaluation: rollouts, outcome rules, per-episode metrics, tables and videos."""

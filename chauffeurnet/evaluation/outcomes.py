@@ -1,0 +1,161 @@
+"""Outcome rules: one label per closed-loop episode, from what was recorded after takeover.
+
+Precedence (first that applies): ``error`` (the code raised) > ``collide`` > ``offroad`` >
+``violation`` > ``stuck`` > the scenario's success label. Definitions:
+
+- collide: the ego's crashed flag is set at any simulation tick after takeover.
+- offroad: the ego's centre is on no lane at any tick after takeover (nudge and slow-car have
+  no off-road label in the paper: there an excursion counts as ``collide`` only if it hits
+  something, else the episode is judged on passing / following).
+- violation (signalized intersection only): the ego's front crossed a stop line while its
+  light was red.
+- stuck: the ego stood still (under 0.5 m/s) for 5 s or more in a row while its way was free
+  (no road user in its corridor up to 20 m ahead, no red or yellow stop line within 25 m
+  ahead), or it missed the scenario's own goal by the time limit: nudge, not past the parked
+  car; signalized intersection, not through (arrived at its destination); recovery, not back
+  on a lane centre.
+- success: nudge ``pass`` (the ego's rear is past the parked car's front); recovery ``recover``
+  (over the last 2 s, within 0.5 m of a lane centre and 0.1 rad of its heading); slow car
+  ``slow`` (no collision and never stuck); signalized intersection and the rest ``pass``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from chauffeurnet.evaluation.geometry import fit_to_lanes, project_on_polyline
+from rasterizer.scene import LightState, MapData
+
+STANDING_SPEED_MPS = 0.5
+STUCK_STANDING_S = 5.0
+FREE_AHEAD_M = 20.0
+CORRIDOR_HALF_WIDTH_M = 2.5
+LIGHT_AHEAD_M = 25.0
+RECOVERED_LATERAL_M = 0.5
+RECOVERED_HEADING_RAD = 0.1
+RECOVERED_WINDOW_S = 2.0
+
+SUCCESS = {"nudge": "pass", "recovery": "recover", "slow-car": "slow"}
+LABELS = {
+    "nudge": ("pass", "collide", "stuck"),
+    "recovery": ("recover", "stuck", "offroad", "collide"),
+    "slow-car": ("slow", "collide", "stuck"),
+    "signalized-intersection": ("pass", "violation", "stuck", "collide", "offroad"),
+}
+GENERIC_LABELS = ("pass", "collide", "offroad", "stuck")
+
+
+def labels_of(scenario: str) -> tuple[str, ...]:
+    return (*LABELS.get(scenario, GENERIC_LABELS), "error")
+
+
+@dataclass
+class Trace:
+    """The closed-loop part of an episode, 5 Hz frames from takeover on, plus tick flags."""
+
+    scenario: str
+    the_map: MapData
+    route_m: np.ndarray  # [R, 2] world
+    times_s: np.ndarray  # [F]
+    ego: np.ndarray  # [F, 6] x, y, heading, speed, length, width (world)
+    agents: np.ndarray  # [F, A, 6] like ego, NaN where absent
+    agents_valid: np.ndarray  # [F, A]
+    agent_kinds: list[str]  # [A]
+    light_states: np.ndarray  # [F, L]
+    crashed: bool  # at any tick after takeover
+    offroad_ticks: int
+    red_light_violations: int
+    arrived: bool
+    dt_s: float = 0.2  # between frames
+    sim_dt_s: float = 0.1  # between ticks
+
+
+def standing_with_free_way_s(trace: Trace) -> float:
+    """The longest run of frames (in seconds) standing still with nothing in the way."""
+    longest = run = 0
+    for i in range(len(trace.times_s)):
+        if trace.ego[i, 3] < STANDING_SPEED_MPS and _way_is_free(trace, i):
+            run += 1
+            longest = max(longest, run)
+        else:
+            run = 0
+    return longest * trace.dt_s
+
+
+def _way_is_free(trace: Trace, i: int) -> bool:
+    x, y, heading = trace.ego[i, :3]
+    c, s = np.cos(heading), np.sin(heading)
+    valid = trace.agents_valid[i]
+    if valid.any():
+        rel = trace.agents[i, valid, :2] - [x, y]
+        ahead = c * rel[:, 0] + s * rel[:, 1]
+        side = -s * rel[:, 0] + c * rel[:, 1]
+        if np.any((ahead > 0) & (ahead < FREE_AHEAD_M) & (np.abs(side) < CORRIDOR_HALF_WIDTH_M)):
+            return False
+    lanes = {lane.lane_id: lane for lane in trace.the_map.lanes}
+    for stop in trace.the_map.stop_lines:
+        state = _lane_light(trace, i, stop.lane_id)
+        if state not in (LightState.RED, LightState.YELLOW) or stop.lane_id not in lanes:
+            continue
+        rel = stop.points_m.mean(0) - [x, y]
+        ahead = c * rel[0] + s * rel[1]
+        side = -s * rel[0] + c * rel[1]
+        if 0 < ahead < LIGHT_AHEAD_M and abs(side) < CORRIDOR_HALF_WIDTH_M:
+            return False
+    return True
+
+
+def _lane_light(trace: Trace, i: int, lane_id: str) -> int:
+    for k, light in enumerate(trace.the_map.lights):
+        if lane_id in light.controlled_lane_ids:
+            return int(trace.light_states[i, k])
+    return int(LightState.UNKNOWN)
+
+
+def passed_parked_car(trace: Trace) -> bool:
+    """Nudge: the ego's rear is past the front of every parked car on its route."""
+    parked = [a for a, kind in enumerate(trace.agent_kinds) if kind == "parked"]
+    if not parked or len(trace.route_m) < 2:
+        return False
+    ego_along, _ = project_on_polyline(trace.route_m, trace.ego[-1:, :2])
+    ego_rear = ego_along[0] - trace.ego[-1, 4] / 2
+    for a in parked:
+        frames = np.flatnonzero(trace.agents_valid[:, a])
+        if not len(frames):
+            continue
+        state = trace.agents[frames[0], a]
+        along, lateral = project_on_polyline(trace.route_m, state[None, :2])
+        if abs(lateral[0]) < 6.0 and ego_rear < along[0] + state[4] / 2:
+            return False
+    return True
+
+
+def recovered(trace: Trace) -> bool:
+    """Recovery: on a lane centre (offset and heading) over the last 2 s."""
+    window = max(1, round(RECOVERED_WINDOW_S / trace.dt_s))
+    fit = fit_to_lanes(trace.the_map, trace.ego[-window:, :3])
+    return bool(np.all(np.abs(fit.lateral_m) < RECOVERED_LATERAL_M)
+                and np.all(np.abs(fit.heading_error_rad) < RECOVERED_HEADING_RAD))
+
+
+def outcome(trace: Trace) -> str:
+    """The label of one episode (see the module docstring for the rules)."""
+    scenario = trace.scenario
+    if trace.crashed:
+        return "collide"
+    if trace.offroad_ticks and scenario not in ("nudge", "slow-car"):
+        return "offroad"
+    if scenario == "signalized-intersection" and trace.red_light_violations:
+        return "violation"
+    stuck = standing_with_free_way_s(trace) >= STUCK_STANDING_S
+    if scenario == "nudge":
+        stuck = stuck or not passed_parked_car(trace)
+    elif scenario == "signalized-intersection":
+        stuck = stuck or not trace.arrived
+    elif scenario == "recovery":
+        stuck = stuck or not recovered(trace)
+    if stuck:
+        return "stuck"
+    return SUCCESS.get(scenario, "pass")

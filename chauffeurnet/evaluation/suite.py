@@ -1,0 +1,185 @@
+"""The scenario suite: many seeded rollouts in worker processes, one row each, and the tables."""
+
+from __future__ import annotations
+
+import csv
+import math
+import multiprocessing as mp
+import os
+import traceback
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from chauffeurnet.evaluation.metrics import episode_metrics, progress_m
+from chauffeurnet.evaluation.outcomes import labels_of, outcome
+from chauffeurnet.evaluation.planners import EXPERT, make_planner
+from chauffeurnet.evaluation.rollout import Rollout, RolloutConfig, run_rollout
+from chauffeurnet.evaluation.video import raster_panel, side_by_side, write_gif
+from chauffeurnet.scenario_names import env_id, file_stem
+
+ROW_KEYS = ("scenario", "seed", "outcome")
+
+
+@dataclass(frozen=True)
+class SuiteJob:
+    scenario: str
+    seed: int
+    planner: str
+    rollout: RolloutConfig
+    video_path: str | None = None
+    compare_to_expert: bool = True
+    device: str = "cpu"
+
+
+@dataclass
+class SuiteResult:
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    summary: list[dict[str, Any]] = field(default_factory=list)
+    out_dir: Path | None = None
+
+
+_PLANNERS: dict[tuple[str, str], Any] = {}
+
+
+def _planner(spec: str, device: str):
+    key = (spec, device)
+    if key not in _PLANNERS:  # one model per worker process, loaded once
+        _PLANNERS[key] = make_planner(spec, device)
+    return _PLANNERS[key]
+
+
+def run_job(job: SuiteJob) -> dict[str, Any]:
+    """One row of episodes.csv; an exception becomes an ``error`` row carrying its message."""
+    row: dict[str, Any] = {"scenario": job.scenario, "seed": job.seed, "planner": job.planner}
+    try:
+        planner = _planner(job.planner, job.device)
+        if planner is not None:
+            planner.reset(job.scenario, job.seed)
+        rollout = run_rollout(job.scenario, job.seed, planner, job.rollout,
+                              render=job.video_path is not None)
+        expert_progress = None
+        if job.planner == EXPERT:
+            expert_progress = progress_m(rollout.trace)
+        elif job.compare_to_expert:
+            expert_progress = progress_m(run_rollout(job.scenario, job.seed, None,
+                                                     job.rollout).trace)
+        label = outcome(rollout.trace)
+        row["outcome"] = label
+        row.update(episode_metrics(rollout.trace, label == "stuck", expert_progress))
+        row.update({f"wall_{k}_s": v for k, v in rollout.wall_s.items()})
+        row["closed_loop_s"] = float(rollout.trace.times_s[-1] - rollout.trace.times_s[0])
+        if job.video_path is not None:
+            _write_video(job.video_path, rollout, planner)
+        row["error"] = ""
+    except Exception as e:  # a scenario that raises is a row, not the end of the run
+        row["outcome"] = "error"
+        row["error"] = f"{type(e).__name__}: {e} | {traceback.format_exc(limit=3)[-400:]}"
+    return row
+
+
+def _write_video(path: str, rollout: Rollout, planner) -> None:
+    from rasterizer.frame import RasterConfig
+    from rasterizer.rasterizer import Rasterizer
+
+    rasterizer = getattr(planner, "rasterizer", None) or Rasterizer(RasterConfig.cpu())
+    plans = dict(rollout.plans)
+    frames = []
+    episode = rollout.episode
+    for i, sim_rgb in enumerate(rollout.frames_rgb[: len(episode)]):
+        scene = episode.scene(i, rasterizer.config.t_pose_s, rasterizer.config.t_scene_s, 0)
+        panel = raster_panel(rasterizer, scene, plans.get(i), size_px=360)
+        frames.append(side_by_side(sim_rgb, panel))
+    write_gif(path, frames, fps=1.0 / episode.dt_s)
+
+
+def _run(jobs: list[SuiteJob], workers: int) -> Iterator[dict[str, Any]]:
+    if workers <= 1 or len(jobs) <= 1:
+        yield from map(run_job, jobs)
+        return
+    with mp.get_context("spawn").Pool(workers) as pool:
+        yield from pool.imap_unordered(run_job, jobs)
+
+
+def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per scenario: episodes, percent of each outcome label, mean score and completion."""
+    out = []
+    for scenario in dict.fromkeys(r["scenario"] for r in rows):
+        mine = [r for r in rows if r["scenario"] == scenario]
+        entry: dict[str, Any] = {"scenario": scenario, "episodes": len(mine)}
+        for label in labels_of(scenario):
+            entry[f"{label}_pct"] = 100.0 * sum(r["outcome"] == label for r in mine) / len(mine)
+        scored = [r for r in mine if r["outcome"] != "error"]
+        entry["mean_score"] = float(np.mean([r["score"] for r in scored])) if scored else math.nan
+        entry["mean_route_completion"] = (float(np.mean([r["route_completion"] for r in scored]))
+                                          if scored else math.nan)
+        out.append(entry)
+    return out
+
+
+def summary_markdown(summary: list[dict[str, Any]], planner: str) -> str:
+    lines = [f"Closed-loop results of `{planner}` (percent of episodes per outcome)", "",
+             "| scenario | episodes | outcomes | mean score | route completion |",
+             "|---|---|---|---|---|"]
+    for s in summary:
+        labels = [k.removesuffix("_pct") for k in s if k.endswith("_pct")]
+        text = " / ".join(f"{s[f'{label}_pct']:.0f}% {label}" for label in labels
+                          if s[f"{label}_pct"] > 0 or label != "error")
+        lines.append(f"| {s['scenario']} | {s['episodes']} | {text} | {s['mean_score']:.2f} | "
+                     f"{s['mean_route_completion']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    tmp = path.with_name(f".{path.name}.tmp")
+    with tmp.open("w", newline="") as f:
+        writer = csv.DictWriter(f, columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, path)
+
+
+def evaluate(
+    planner: str,
+    scenarios: list[str],
+    episodes: int,
+    out_dir: str | os.PathLike,
+    seed_offset: int = 0,
+    workers: int = 1,
+    videos: int = 1,
+    compare_to_expert: bool = True,
+    rollout: RolloutConfig | None = None,
+    device: str = "cpu",
+    progress: bool = True,
+) -> SuiteResult:
+    """Run every (scenario, seed) and write episodes.csv, summary.csv, summary.md and GIFs of
+    the first ``videos`` seeds of each scenario into ``out_dir``."""
+    for name in scenarios:
+        env_id(name)  # an unknown scenario fails before any work
+    if planner not in (EXPERT, "constant-velocity") and not Path(planner).exists():
+        make_planner(planner)  # raises the clear error
+    rollout = rollout or RolloutConfig()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = []
+    for name in scenarios:
+        for k in range(episodes):
+            seed = seed_offset + k
+            video = str(out / "videos" / f"{file_stem(name, seed)}.gif") if k < videos else None
+            jobs.append(SuiteJob(name, seed, planner, rollout, video, compare_to_expert, device))
+    rows: list[dict[str, Any]] = []
+    order = {(j.scenario, j.seed): n for n, j in enumerate(jobs)}
+    for row in tqdm(_run(jobs, workers), total=len(jobs), desc="evaluate", unit="ep",
+                    disable=not progress):
+        rows.append(row)
+        rows.sort(key=lambda r: order[(r["scenario"], r["seed"])])
+        _write_csv(out / "episodes.csv", rows)
+    summary = summarise(rows)
+    _write_csv(out / "summary.csv", summary)
+    (out / "summary.md").write_text(summary_markdown(summary, planner))
+    return SuiteResult(rows, summary, out)

@@ -1,0 +1,27 @@
+"""What the closed loop needs from the simulator: the ego's pose each tick, the hand-over from
+the expert to external control, and the controls in highway-env's steering sign."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from chauffeurnet.sim.frame import heading_to_world, xy_to_world
+
+
+def ego_state(env) -> np.ndarray:
+    """World x_m, y_m, heading_rad, speed_mps of the ego: [4]."""
+    ego = env.unwrapped.vehicle
+    x_m, y_m = xy_to_world(ego.position)
+    return np.array([x_m, y_m, heading_to_world(ego.heading), float(ego.speed)])
+
+
+def take_over(env) -> None:
+    """From now on the ego follows external commands (the expert stops driving it)."""
+    u = env.unwrapped
+    u.config["ego"] = "external"
+    u.vehicle.mode = "external"
+
+
+def action_from(steering_left_rad: float, acceleration_mps2: float) -> dict[str, float]:
+    """The env's action for a right-handed steering angle (positive steers left)."""
+    return {"steering": -float(steering_left_rad), "acceleration": float(acceleration_mps2)}
