@@ -17,6 +17,7 @@ comes from the env's ``np_random``, so the same seed gives the same episode.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 from gymnasium import spaces
 from highway_env.envs.common.abstract import AbstractEnv
@@ -28,6 +29,12 @@ from chauffeurnet.sim.vehicles import TrafficTruck, TrafficVehicle
 from rasterizer.scene import LightState
 
 STANDARD_VARIATIONS = 20
+LIGHT_COLOURS_RGB = {
+    LightState.UNKNOWN: (128, 128, 128),
+    LightState.GREEN: (0, 200, 0),
+    LightState.YELLOW: (240, 200, 0),
+    LightState.RED: (230, 0, 0),
+}
 
 
 class ChauffeurEnv(AbstractEnv):
@@ -139,7 +146,8 @@ class ChauffeurEnv(AbstractEnv):
         ego: EgoVehicle = self.vehicle
         if self.config["ego"] == "external":
             if not isinstance(action, dict) or not {"steering", "acceleration"} <= set(action):
-                raise ValueError("external ego: action must be {'steering': rad, 'acceleration': mps2}")
+                raise ValueError(
+                    "external ego: action must be {'steering': rad, 'acceleration': mps2}")
             ego.set_controls(float(action["steering"]), float(action["acceleration"]))
         elif action is not None:
             raise ValueError("the expert drives: call env.step(None)")
@@ -204,6 +212,21 @@ class ChauffeurEnv(AbstractEnv):
             "arrived": bool(self.has_arrived()),
             "scenario_seed": self.scenario_seed,
         }
+
+    def render(self) -> np.ndarray | None:
+        """highway-env's picture, with each stop line painted in its light's colour."""
+        image = super().render()
+        if image is None or self.viewer is None or not self.road.signals.heads:
+            return image
+        image = np.ascontiguousarray(image)
+        surface = self.viewer.sim_surface
+        for head, stop in self.road.signals.stop_points():
+            state = self.road.signals.light_state(head, self.road.time_s)
+            lane = self.road.network.get_lane(stop.lane_index)
+            half_m = lane.width_at(stop.s_m) / 2
+            ends = [surface.pos2pix(*lane.position(stop.s_m, side * half_m)) for side in (-1, 1)]
+            cv2.line(image, ends[0], ends[1], LIGHT_COLOURS_RGB[state], max(2, surface.pix(0.6)))
+        return image
 
     def _reward(self, action) -> float:
         return 0.0

@@ -96,7 +96,9 @@ def _continues(heading_end_rad: float, heading_start_rad: float) -> bool:
     return abs((heading_start_rad - heading_end_rad + np.pi) % (2 * np.pi) - np.pi) < 2 * np.pi / 3
 
 
-def next_lane_on_path(network: RoadNetwork, lane_index: LaneIndex, route: Route | None) -> LaneIndex | None:
+def next_lane_on_path(
+    network: RoadNetwork, lane_index: LaneIndex, route: Route | None
+) -> LaneIndex | None:
     """The lane after ``lane_index``: the route's next road, else the only road onward."""
     _from, _to, _id = lane_index
     onward = network.graph.get(_to, {})

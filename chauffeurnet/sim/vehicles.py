@@ -168,7 +168,9 @@ class TrafficVehicle(IDMVehicle):
         """Is anyone else heading into road ``merge_index[:2]`` due within ``within_s``?"""
         node = merge_index[0]
         for other in self.road.vehicles:
-            if other is self or other.lane_index is None or other.lane_index[:2] == self.lane_index[:2]:
+            if other is self or other.lane_index is None:
+                continue
+            if other.lane_index[:2] == self.lane_index[:2]:
                 continue
             other_path = lanes_ahead(self.road.network, other.lane_index,
                                      getattr(other, "route", None), other.position,

@@ -18,13 +18,17 @@ def curve_limit_mps(radius_m: float) -> float:
     return float(np.floor(min(STRAIGHT_LIMIT_MPS, np.sqrt(LATERAL_ACC_MPS2 * radius_m)) * 2) / 2)
 
 
-def curvy_segments(rng: np.random.Generator, curves: int, first_radius_m: float | None = None) -> list[Segment]:
+def curvy_segments(
+    rng: np.random.Generator, curves: int, first_radius_m: float | None = None
+) -> list[Segment]:
     """Straight, then ``curves`` arcs (radius 30-150 m, 30-90 deg, alternating sides), each
     followed by a short straight."""
     segments = [Segment(60.0, speed_limits_mps=(STRAIGHT_LIMIT_MPS,))]
     side = 1.0 if rng.uniform() < 0.5 else -1.0
     for k in range(curves):
-        radius_m = first_radius_m if (k == 0 and first_radius_m) else float(rng.uniform(30.0, 150.0))
+        radius_m = float(rng.uniform(30.0, 150.0))
+        if k == 0 and first_radius_m:
+            radius_m = first_radius_m
         angle_rad = side * float(np.deg2rad(rng.uniform(30.0, 90.0)))
         segments.append(Segment(radius_m=radius_m, angle_rad=angle_rad,
                                 speed_limits_mps=(curve_limit_mps(radius_m),)))
@@ -164,7 +168,7 @@ class RecoveryEnv(CurvyRoadEnv):
         p = self._perturbation()
         lane = ego.lane
         s_m, _ = lane.local_coordinates(ego.position)
-        # highway-env's lateral and heading grow to the driver's right: negate our left-positive values
+        # highway-env's lateral and heading grow to the driver's right; ours grow to the left
         ego.position = lane.position(s_m, -p["lateral_m"])
         ego.heading = float(lane.heading_at(s_m) - p["heading_rad"])
         ego.on_state_update()

@@ -36,7 +36,7 @@ class MergeEnv(ChauffeurEnv):
             road.objects.append(obstacle)
         for (_from, _to, _), lane in stock.network.lanes_dict().items():
             ramp = _from in ("j", "k") or lane.forbidden
-            lane.speed_limit = self.config["ramp_limit_mps"] if ramp else self.config["main_limit_mps"]
+            lane.speed_limit = self.config["ramp_limit_mps" if ramp else "main_limit_mps"]
         return road
 
     def _make_vehicles(self) -> None:
@@ -113,7 +113,9 @@ class RoundaboutEnv(ChauffeurEnv):
                 index = (*road, int(rng.integers(2)))
                 speed = self.config["ring_limit_mps"]
             else:
-                entry = ("eer", "ees") if where < 0.7 else ("ner", "nes") if where < 0.85 else ("wer", "wes")
+                entry = ("eer", "ees") if where < 0.7 else ("ner", "nes")
+                if where >= 0.85:
+                    entry = ("wer", "wes")
                 index = (*entry, 0)
                 speed = self.config["access_limit_mps"] * 0.8
             length_m = self.road.network.get_lane(index).length

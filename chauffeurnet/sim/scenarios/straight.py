@@ -103,8 +103,8 @@ class NudgeEnv(ChauffeurEnv):
         self._add_ego(ego_lane, start_m, speed_mps, "u1")
         lane = self.road.network.get_lane(ego_lane)
         parked_s_m = start_m + ahead_m
-        parked = ParkedVehicle(self.road, lane.position(parked_s_m, self.config["parked_lateral_m"]),
-                               lane.heading_at(parked_s_m))
+        parked_xy = lane.position(parked_s_m, self.config["parked_lateral_m"])
+        parked = ParkedVehicle(self.road, parked_xy, lane.heading_at(parked_s_m))
         self._register(parked)
         self.road.vehicles.append(parked)
         self.destination = ("u0", "u1", parked_s_m + 60.0)
