@@ -1,0 +1,60 @@
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from chauffeurnet.evaluation import suite
+from chauffeurnet.evaluation.rollout import RolloutConfig
+from chauffeurnet.evaluation.suite import SuiteJob, evaluate, run_job
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+
+def test_evaluate_writes_rows_summary_and_video(tmp_path):
+    result = evaluate("constant-velocity", ["slow-car"], episodes=1, out_dir=tmp_path,
+                      workers=1, videos=1, compare_to_expert=False, progress=False,
+                      rollout=RolloutConfig(env_config={"duration_s": 12.0}))
+    with (tmp_path / "episodes.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["scenario"], r["seed"]) for r in rows] == [("slow-car", "0")]
+    assert rows[0]["outcome"] in ("slow", "collide", "stuck")
+    for column in ("collided", "offroad_time_s", "red_light_violations", "route_completion",
+                   "progress_vs_expert", "speed_limit_compliance", "max_abs_jerk_mps3", "score"):
+        assert column in rows[0]
+    assert (tmp_path / "summary.md").read_text().startswith("Closed-loop results")
+    assert (tmp_path / "videos" / "slow-car_000000.gif").stat().st_size > 10_000
+    assert result.summary[0]["episodes"] == 1
+
+
+class BrokenPlanner:
+    name = "broken"
+
+    def reset(self, scenario, seed):
+        pass
+
+    def plan(self, scene):
+        raise RuntimeError("planner exploded")
+
+
+def test_a_raising_episode_becomes_an_error_row(monkeypatch):
+    monkeypatch.setitem(suite._PLANNERS, ("broken", "cpu"), BrokenPlanner())
+    row = run_job(SuiteJob("nudge", 0, "broken", RolloutConfig(), compare_to_expert=False))
+    assert row["outcome"] == "error" and "planner exploded" in row["error"]
+
+
+def test_unknown_planner_and_scenario_are_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"no-such\.pt"):
+        evaluate("no-such.pt", ["nudge"], 1, tmp_path, progress=False)
+    with pytest.raises(ValueError, match="nudgee"):
+        evaluate("expert", ["nudgee"], 1, tmp_path, progress=False)
+
+
+def test_evaluate_config_has_the_documented_options():
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("evaluate", overrides=["planner=constant-velocity", "scenarios=[nudge]",
+                                             "episodes=3", "seed_offset=100", "workers=1"])
+    assert (cfg.planner, list(cfg.scenarios), cfg.episodes, cfg.seed_offset, cfg.workers) == (
+        "constant-velocity", ["nudge"], 3, 100, 1)
