@@ -1,0 +1,138 @@
+"""The three CarRacing steps as plain functions: collect demonstrations, train, evaluate."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from chauffeurnet.baselines.actions import CLASS_NAMES, NUM_CLASSES, action_to_class
+from chauffeurnet.baselines.carracing_play import (
+    EpisodeResult,
+    clone_driver,
+    expert_driver,
+    make_env,
+    run_episode,
+    summarize,
+    write_video,
+)
+from chauffeurnet.baselines.dataset import balance_classes, split_in_time
+from chauffeurnet.baselines.demo_file import load_demonstrations, save_demonstrations
+from chauffeurnet.baselines.preprocess import preprocess_frames
+from chauffeurnet.baselines.trainer import (
+    EpochStats,
+    load_checkpoint,
+    save_checkpoint,
+    train_classifier,
+)
+
+
+def collect_demonstrations(out_path: str | Path, episodes: int, base_seed: int,
+                           progress: bool = True) -> dict:
+    """The expert drives seeds base_seed.. base_seed+episodes-1; all pairs go to one file."""
+    if episodes < 1:
+        raise ValueError(f"collect.episodes must be >= 1, got {episodes}")
+    env = make_env()
+    driver = expert_driver()
+    results: list[EpisodeResult] = []
+    t0 = time.perf_counter()
+    for seed in range(base_seed, base_seed + episodes):
+        r = run_episode(env, driver, seed, record=True)
+        results.append(r)
+        if progress:
+            print(f"seed {seed}: reward {r.reward:.1f} in {r.steps} steps, tiles "
+                  f"{r.tiles_visited}/{r.tiles_total}", flush=True)
+    env.close()
+    frames = np.concatenate([r.frames for r in results])
+    actions = np.concatenate([r.actions for r in results])
+    save_demonstrations(out_path, frames, actions)
+    summary = summarize(results)
+    summary["frames"] = len(frames)
+    summary["wall_s"] = time.perf_counter() - t0
+    return summary
+
+
+def read_training_set(path: str | Path, accelerate_drop: float, braking_repeat: int,
+                      train_fraction: float, seed: int):
+    """(train frames, train labels, val frames, val labels, class counts before balancing)."""
+    frames, actions = load_demonstrations(path)
+    labels = action_to_class(actions)
+    counts = np.bincount(labels, minlength=NUM_CLASSES)
+    idx = balance_classes(labels, accelerate_drop, braking_repeat, np.random.default_rng(seed))
+    train_idx, val_idx = split_in_time(len(idx), train_fraction)
+    x = preprocess_frames(frames)  # [T, 1, 84, 84]: once per frame, before the repeats
+    return (x[idx[train_idx]], labels[idx[train_idx]], x[idx[val_idx]], labels[idx[val_idx]],
+            counts)
+
+
+def train_from_file(data_path: str | Path, checkpoint_path: str | Path, *, accelerate_drop: float,
+                    braking_repeat: int, train_fraction: float, epochs: int, batch_size: int,
+                    seed: int, progress: bool = True) -> dict:
+    """Trains the classifier on a demonstration file and writes a checkpoint."""
+    t0 = time.perf_counter()
+    xt, yt, xv, yv, counts = read_training_set(data_path, accelerate_drop, braking_repeat,
+                                               train_fraction, seed)
+    if progress:
+        print("classes before balancing: "
+              + ", ".join(f"{n} {c}" for n, c in zip(CLASS_NAMES, counts, strict=True)))
+        print(f"after balancing: {len(yt)} train, {len(yv)} validation samples", flush=True)
+
+    def log(s: EpochStats) -> None:
+        if progress:
+            print(f"epoch {s.epoch:3d} train loss {s.train_loss:.4f} val loss {s.val_loss:.4f} "
+                  f"val acc {s.val_accuracy:.3f} ({s.wall_s:.1f} s)", flush=True)
+
+    result = train_classifier(xt, yt, xv, yv, epochs, batch_size, seed, log)
+    meta = {
+        "data": str(data_path),
+        "accelerate_drop": accelerate_drop,
+        "braking_repeat": braking_repeat,
+        "train_fraction": train_fraction,
+        "epochs": epochs,
+        "batch_size": batch_size,
+        "seed": seed,
+        "class_counts": counts.tolist(),
+        "history": [vars(s) for s in result.history],
+    }
+    save_checkpoint(checkpoint_path, result.model, meta)
+    return {"history": meta["history"], "train_samples": len(yt), "val_samples": len(yv),
+            "wall_s": time.perf_counter() - t0}
+
+
+def evaluate(driver_name: str, seeds: list[int], checkpoint_path: str | Path | None = None,
+             video_path: str | Path | None = None, progress: bool = True) -> dict:
+    """Reward mean/std and full-lap share of 'clone' or 'expert' over seeds; GIF of a lap.
+
+    The video replays the first seed whose lap was full (the drivers are deterministic).
+    """
+    if driver_name == "clone":
+        if checkpoint_path is None:
+            raise ValueError("evaluate.checkpoint is needed for driver=clone")
+        driver = clone_driver(load_checkpoint(checkpoint_path)[0])
+    elif driver_name == "expert":
+        driver = expert_driver()
+    else:
+        raise ValueError(f"evaluate.driver must be 'clone' or 'expert', got {driver_name!r}")
+    t0 = time.perf_counter()
+    env = make_env()
+    results = []
+    for seed in seeds:
+        r = run_episode(env, driver, seed)
+        results.append(r)
+        if progress:
+            print(f"seed {seed}: reward {r.reward:.1f} in {r.steps} steps, tiles "
+                  f"{r.tiles_visited}/{r.tiles_total}", flush=True)
+    env.close()
+    summary = summarize(results)
+    summary["driver"] = driver_name
+    summary["wall_s"] = time.perf_counter() - t0
+    if video_path is not None and results:
+        lap = next((r for r in results if r.full_lap), max(results, key=lambda r: r.reward))
+        video_env = make_env(render_video=True)
+        replay = run_episode(video_env, driver, lap.seed, video=True)
+        video_env.close()
+        write_video(video_path, replay.video)
+        summary["video"] = {"path": str(video_path), "seed": lap.seed,
+                            "reward": round(replay.reward, 1)}
+    return summary

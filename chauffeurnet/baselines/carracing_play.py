@@ -1,0 +1,134 @@
+"""Headless CarRacing episodes: a driver maps each frame to a class, played as its key combination.
+
+Used for collecting expert demonstrations and for evaluating the clone, so both are measured
+the same way (same env, same time limit of 1000 steps, same brake power).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from chauffeurnet.baselines.actions import CLASS_ACTIONS, class_to_action
+from chauffeurnet.baselines.carracing_expert import TrackExpert
+from chauffeurnet.baselines.network import BCNet
+from chauffeurnet.baselines.preprocess import preprocess_frames
+
+ENV_ID = "CarRacing-v3"
+
+# A driver sees the env (for the scripted expert's geometry) and the frame [96, 96, 3] uint8 it
+# is to act on, and returns a class label.
+Driver = Callable[[gym.Env, np.ndarray], int]
+
+
+@dataclass
+class EpisodeResult:
+    seed: int
+    reward: float
+    steps: int
+    tiles_visited: int
+    tiles_total: int
+    # frames [T, 96, 96, 3] uint8 seen and keys [T, 3] pressed; video [T, H, W, 3] if asked
+    frames: np.ndarray | None = None
+    actions: np.ndarray | None = None
+    video: np.ndarray | None = None
+
+    @property
+    def full_lap(self) -> bool:
+        return self.tiles_visited == self.tiles_total
+
+
+def make_env(render_video: bool = False, max_steps: int | None = None) -> gym.Env:
+    """CarRacing with its registered time limit (1000 steps) unless `max_steps` is given;
+    rgb_array rendering only for videos."""
+    return gym.make(ENV_ID, render_mode="rgb_array" if render_video else None,
+                    max_episode_steps=max_steps)
+
+
+def expert_driver() -> Driver:
+    """The scripted expert as a Driver (it re-reads the track when a new episode starts)."""
+    expert = TrackExpert()
+    seen: dict[str, object] = {"track": None}
+
+    def drive(env: gym.Env, frame: np.ndarray) -> int:
+        track = env.unwrapped.track
+        if seen["track"] is not track:
+            expert.reset(track)
+            seen["track"] = track
+        return expert.act_env(env)
+
+    return drive
+
+
+def clone_driver(model: BCNet) -> Driver:
+    """The trained classifier as a Driver: preprocess, softmax, arg-max."""
+    model.eval()
+
+    @torch.no_grad()
+    def drive(env: gym.Env, frame: np.ndarray) -> int:
+        x = torch.from_numpy(preprocess_frames(frame[None]))  # [1, 1, 84, 84]
+        probs = torch.softmax(model(x), dim=1)  # [1, 7]
+        return int(probs.argmax(1))
+
+    return drive
+
+
+def run_episode(env: gym.Env, driver: Driver, seed: int, record: bool = False,
+                video: bool = False) -> EpisodeResult:
+    """One seeded track; `record` keeps (frame, key combination) pairs, `video` keeps renders."""
+    frame, _ = env.reset(seed=seed)
+    frames, keys, renders = [], [], []
+    total, steps = 0.0, 0
+    while True:
+        label = driver(env, frame)
+        if record:
+            frames.append(frame)
+            keys.append(CLASS_ACTIONS[label])
+        frame, reward, terminated, truncated, _ = env.step(class_to_action(label))
+        if video:
+            renders.append(env.render())
+        total += float(reward)
+        steps += 1
+        if terminated or truncated:
+            break
+    u = env.unwrapped
+    return EpisodeResult(
+        seed=seed,
+        reward=total,
+        steps=steps,
+        tiles_visited=int(u.tile_visited_count),
+        tiles_total=len(u.track),
+        frames=np.stack(frames) if record else None,
+        actions=np.stack(keys).astype(np.float32) if record else None,
+        video=np.stack(renders) if video else None,
+    )
+
+
+def summarize(results: list[EpisodeResult]) -> dict:
+    """Mean and std of the reward, share of full laps, per-seed rows."""
+    rewards = np.array([r.reward for r in results])
+    return {
+        "episodes": len(results),
+        "reward_mean": float(rewards.mean()),
+        "reward_std": float(rewards.std()),
+        "full_lap_share": float(np.mean([r.full_lap for r in results])),
+        "per_seed": [
+            {"seed": r.seed, "reward": round(r.reward, 1), "steps": r.steps,
+             "tiles": f"{r.tiles_visited}/{r.tiles_total}"}
+            for r in results
+        ],
+    }
+
+
+def write_video(path: str | Path, frames: np.ndarray, fps: int = 25, every: int = 2) -> None:
+    """Animated GIF of frames [T, H, W, 3] uint8, keeping one frame in `every` (size)."""
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    imageio.mimsave(path, list(frames[::every]), duration=1.0 / fps, loop=0)
