@@ -46,6 +46,7 @@ class EgoVehicle(TrafficVehicle):
     LIMIT_DECEL_MPS2 = 1.5
     STATIC_STANDOFF_M = 6.0  # extra gap behind a stationary obstacle, room to steer around it
     MIN_STEER_SPEED_MPS = 2.0
+    CREEP_SPEED_MPS = 3.0  # while pulling out around a stationary obstacle
     MAX_COMMAND_STEERING_RAD = np.pi / 3
     MAX_COMMAND_ACC_MPS2 = 6.0
 
@@ -91,6 +92,17 @@ class EgoVehicle(TrafficVehicle):
         slip = np.arcsin(np.clip(self.LENGTH / 2 / v_mps * heading_rate, -1, 1))
         steering = np.arctan(2 * np.tan(slip))
         return float(np.clip(steering, -self.MAX_STEERING_ANGLE, self.MAX_STEERING_ANGLE))
+
+    def acceleration(self, ego_vehicle, front_vehicle=None, rear_vehicle=None) -> float:
+        """While steering out from behind a stationary obstacle, creep instead of waiting for
+        it: stock IDM keeps the ego stopped behind it, so the lane change never happens."""
+        if (ego_vehicle is self and front_vehicle is not None and abs(front_vehicle.speed) < 0.5
+                and self.lane_index != self.target_lane_index):
+            v_mps = max(self.speed, 0.0)
+            gap_m = self.lane_distance_to(front_vehicle) - (self.LENGTH + front_vehicle.LENGTH) / 2
+            return min(self._free_acceleration(v_mps, self.CREEP_SPEED_MPS),
+                       self._stop_acceleration(gap_m, v_mps), self._rules_acc_mps2)
+        return super().acceleration(ego_vehicle, front_vehicle, rear_vehicle)
 
     def desired_gap(self, ego_vehicle, front_vehicle=None, projected: bool = True) -> float:
         gap_m = super().desired_gap(ego_vehicle, front_vehicle, projected)
