@@ -99,11 +99,10 @@ class AgentRNN(nn.Module):
         memory = memory.clone()
         waypoint_logits, box_logits, regressions = [], [], []
         for k in range(self.num_steps):
-            z = (
-                base
-                + self.from_state(torch.cat([memory, box], dim=1))
-                + step_planes(self.step_embedding, k)
-            )
+            # memory in the box's dtype: under bf16 autocast a mixed cat would promote to fp32
+            # and be cast back for the conv, two extra full-map copies per step
+            state = torch.cat([memory.to(box.dtype), box], dim=1)  # [B, 2, h, w]
+            z = base + self.from_state(state) + step_planes(self.step_embedding, k)
             x = self.blocks(F.relu(z))  # [B, width, h, w]
             heads = self.heads(x)  # [B, 2, h, w]
             wp_logits, bx_logits = heads[:, 0], heads[:, 1]  # [B, h, w]

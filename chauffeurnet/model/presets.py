@@ -4,7 +4,9 @@ All numbers are ours (the paper gives no layers). Both full presets give a 50 x 
 the cpu preset (200 x 200 px at 0.4 m/px) at stride 4, the paper preset (400 x 400 px at
 0.2 m/px) at stride 8, so AgentRNN, which runs 10 times, costs the same at both and one heatmap
 cell is 1.6 m either way. FeatureNet widths were sized for >= 50 training samples/s at the cpu
-preset on 2 CPU cores (see experiments/benchmarks/model_speed.py).
+preset on 2 CPU cores (see experiments/benchmarks/model_speed.py). The recurrent heads dominate
+training time (20 full-map steps per sample, memory-bound), so PerceptionRNN, an auxiliary task,
+is half as wide as AgentRNN.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ _PRESETS: dict[str, dict[str, Any]] = {
         feature_blocks=1,
         feature_channels=32,
         agent_width=16,
-        perception_width=16,
+        perception_width=8,
         road_mask_width=16,
     ),
     "cpu": dict(
@@ -29,7 +31,7 @@ _PRESETS: dict[str, dict[str, Any]] = {
         feature_blocks=1,
         feature_channels=32,
         agent_width=16,
-        perception_width=16,
+        perception_width=8,
         road_mask_width=16,
     ),
     # tests: 64 x 64 px -> 16 x 16 heatmap, a few thousand parameters

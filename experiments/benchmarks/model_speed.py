@@ -1,6 +1,7 @@
 """Model speed on this machine: parameters, FLOPs, training throughput, planning-step latency.
 
-    python experiments/benchmarks/model_speed.py [--rounds 7] [--no-compile] [--compile-training]
+    python experiments/benchmarks/model_speed.py [--rounds 5] [--threads 1 2] [--compile]
+        [--compile-training] [--presets cpu paper]
 
 Per preset: parameter count and FLOPs of one sample (FeatureNet + AgentRNN at inference; plus
 PerceptionRNN and Road Mask Net, the training graph), training samples/s (forward + backward +
@@ -12,9 +13,18 @@ Variants are timed in interleaved rounds (each round times every variant once) a
 the median over rounds, so load from other processes on the shared cores hits all of them alike.
 The baseline of each table is the plain eager fp32 model in NCHW memory format; ratios are
 baseline time / variant time (higher is faster).
+
+OMP_WAIT_POLICY=PASSIVE (set before torch loads OpenMP, unless already set): on 2 cores shared
+with other processes, OpenMP's default spin-waiting made a 2-thread planning step ~100x slower
+(2.2 s against 36 ms passive, measured at load average 6), since every one of the ~1000 small ops
+of the unrolled RNNs waits for a descheduled thread. Trainers on shared CPUs want the same.
 """
 
 from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import argparse
 import statistics
@@ -132,20 +142,51 @@ def report(title: str, seconds: dict[str, float], per_call_samples: int, goal: f
         print(f"  {name:<34} {figure}   x{baseline / s:4.2f}{mark}")
 
 
+def benchmark_preset(preset: str, args: argparse.Namespace) -> None:
+    goal_train, goal_latency = GOALS.get(preset, (None, None))
+    threads = torch.get_num_threads()
+    heads = TRAINING_HEADS
+    train_variants = {
+        "eager fp32 NCHW (baseline)": train_step(preset, False, False, heads, False),
+        "eager fp32 channels_last": train_step(preset, True, False, heads, False),
+        "eager bf16 channels_last": train_step(preset, True, True, heads, False),
+        "eager bf16 channels_last, no aux": train_step(preset, True, True, (), False),
+    }
+    if args.compile_training:
+        train_variants["compiled bf16 channels_last"] = train_step(preset, True, True, heads, True)
+    seconds = median_seconds(train_variants, args.rounds, calls=2)
+    report(
+        f"training, {preset}, {threads} threads (all heads; 'no aux' = M0/M1, no auxiliary head)",
+        seconds,
+        TRAIN_BATCH,
+        goal_train,
+    )
+    plan_variants = {
+        "eager fp32 NCHW (baseline)": plan_step(preset, False, False, False),
+        "eager fp32 channels_last": plan_step(preset, True, False, False),
+        "eager bf16 channels_last": plan_step(preset, True, True, False),
+    }
+    if args.compile:
+        plan_variants["compiled fp32 channels_last"] = plan_step(preset, True, False, True)
+    seconds = median_seconds(plan_variants, args.rounds, calls=10)
+    report(f"planning step latency, batch 1, {preset}, {threads} threads", seconds, 1, goal_latency)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=7)
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--no-compile", action="store_true", help="skip torch.compile variants")
-    # compiling the training graph (10 unrolled steps, forward and backward) took 256 s on the
-    # 2-core CPU and was no faster afterwards, so it is opt-in
-    parser.add_argument("--compile-training", action="store_true")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--presets", nargs="+", default=["cpu", "paper"])
+    # inference compile: ~50 s per preset and thread count (inductor bakes the thread count in)
+    parser.add_argument("--compile", action="store_true", help="add torch.compile inference")
+    # compiling the training graph (10 unrolled steps, forward and backward) took 256 s on the
+    # 2-core CPU and was no faster afterwards, so it has its own flag
+    parser.add_argument("--compile-training", action="store_true")
     args = parser.parse_args()
-    torch.set_num_threads(args.threads)
-    compile_ = not args.no_compile
-    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, batch {TRAIN_BATCH}")
-
+    print(
+        f"torch {torch.__version__}, batch {TRAIN_BATCH}, "
+        f"OMP_WAIT_POLICY={os.environ['OMP_WAIT_POLICY']}, {args.rounds} rounds"
+    )
     for preset in args.presets:
         model = build(preset)
         params = sum(p.numel() for p in model.parameters())
@@ -158,34 +199,9 @@ def main() -> None:
             f"forward {infer_gflop:.3f} GFLOP/sample (inference), {train_gflop:.3f} with the "
             "training heads"
         )
-        goal_train, goal_latency = GOALS.get(preset, (None, None))
-        heads = TRAINING_HEADS
-        train_variants = {
-            "eager fp32 NCHW (baseline)": train_step(preset, False, False, heads, False),
-            "eager fp32 channels_last": train_step(preset, True, False, heads, False),
-            "eager bf16 channels_last": train_step(preset, True, True, heads, False),
-            "eager bf16 channels_last, no aux": train_step(preset, True, True, (), False),
-        }
-        if args.compile_training:
-            train_variants["compiled bf16 channels_last"] = train_step(
-                preset, True, True, heads, True
-            )
-        seconds = median_seconds(train_variants, args.rounds, calls=2)
-        report(
-            f"training, all heads unless 'no aux' (M0/M1 run no auxiliary head), {preset}",
-            seconds,
-            TRAIN_BATCH,
-            goal_train,
-        )
-        plan_variants = {
-            "eager fp32 NCHW (baseline)": plan_step(preset, False, False, False),
-            "eager fp32 channels_last": plan_step(preset, True, False, False),
-            "eager bf16 channels_last": plan_step(preset, True, True, False),
-        }
-        if compile_:
-            plan_variants["compiled fp32 channels_last"] = plan_step(preset, True, False, True)
-        seconds = median_seconds(plan_variants, args.rounds, calls=10)
-        report(f"planning step latency, batch 1, {preset}", seconds, 1, goal_latency)
+        for threads in args.threads:
+            torch.set_num_threads(threads)
+            benchmark_preset(preset, args)
 
 
 if __name__ == "__main__":
