@@ -7,6 +7,10 @@ progress: true
 collect:
   episodes: 20
   base_seed: 0  # training tracks are seeds base_seed .. base_seed + episodes - 1
+  # Played keys are perturbed so that the data shows recoveries (recorded keys stay the
+  # expert's): a key held for 1..noise_max_steps steps, started with this chance per step.
+  noise_rate: 0.03
+  noise_max_steps: 12
   out: data/carracing/demonstrations.pkl.gz
 
 train:

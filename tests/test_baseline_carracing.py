@@ -201,3 +201,18 @@ def test_expert_drives_along_the_track_and_records_keys():
     assert np.all((r.actions[:, None, :] == CLASS_ACTIONS[None]).all(-1).any(-1))
     assert r.tiles_visited >= 25, "the expert should cover ground in 3 s"
     assert r.reward > 0
+
+
+def test_key_noise_holds_random_keys_for_bounded_spells():
+    from chauffeurnet.baselines.carracing_play import KeyNoise
+
+    assert [KeyNoise(0.0, 5, 0)(c) for c in range(NUM_CLASSES)] == list(range(NUM_CLASSES))
+    noise = KeyNoise(0.2, 4, 7)
+    played = np.array([noise(COAST) for _ in range(2000)])
+    changed = played != COAST
+    assert 0.1 < changed.mean() < 0.6
+    assert set(played[changed]) <= {LEFT, RIGHT, ACCELERATE}
+    again = KeyNoise(0.2, 4, 7)
+    np.testing.assert_array_equal(played, [again(COAST) for _ in range(2000)])
+    with pytest.raises(ValueError, match="noise rate"):
+        KeyNoise(1.0, 4, 0)

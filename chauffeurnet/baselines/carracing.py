@@ -29,6 +29,7 @@ def run(cfg: DictConfig) -> dict:
     if cfg.command == "collect":
         c = cfg.collect
         return pipeline.collect_demonstrations(_path(c.out), c.episodes, c.base_seed,
+                                               c.noise_rate, c.noise_max_steps,
                                                progress=cfg.progress)
     if cfg.command == "train":
         t = cfg.train

@@ -31,18 +31,18 @@ from chauffeurnet.baselines.actions import (
 
 @dataclass(frozen=True)
 class ExpertParams:
-    """Tuning of the scripted driver (measured on seeds 0..19, see experiments/results)."""
+    """Tuning of the scripted driver, by hand on training seeds 0..2 (see experiments/results)."""
 
-    lookahead_m: float = 7.0  # pure-pursuit target distance at standstill
-    lookahead_per_mps_s: float = 0.15  # extra target distance per m/s of speed
+    lookahead_m: float = 10.0  # pure-pursuit target distance at standstill
+    lookahead_per_mps_s: float = 0.25  # extra target distance per m/s of speed
     # A steering key is held while the heading error to the pursuit target, predicted
     # `yaw_lead_s` ahead from the yaw rate, exceeds the dead band. The prediction damps the
     # slalom that a bang-bang wheel (0.13 s from centre to full lock) otherwise makes.
     steer_deadband_rad: float = 0.06
-    yaw_lead_s: float = 0.15
-    lateral_accel_mps2: float = 80.0  # speed in a bend: v = sqrt(a / curvature)
-    brake_decel_mps2: float = 60.0  # braking assumed when planning the approach to a bend
-    max_speed_mps: float = 90.0
+    yaw_lead_s: float = 0.1
+    lateral_accel_mps2: float = 200.0  # speed in a bend: v = sqrt(a / curvature)
+    brake_decel_mps2: float = 80.0  # braking assumed when planning the approach to a bend
+    max_speed_mps: float = 120.0
     min_speed_mps: float = 20.0
     brake_margin_mps: float = 5.0  # over-speed tolerated before braking (coast in between)
     curvature_window: int = 3  # tiles averaged for the curvature, smoothing beta's jitter

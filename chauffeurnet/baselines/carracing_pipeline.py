@@ -10,6 +10,7 @@ import numpy as np
 from chauffeurnet.baselines.actions import CLASS_NAMES, NUM_CLASSES, action_to_class
 from chauffeurnet.baselines.carracing_play import (
     EpisodeResult,
+    KeyNoise,
     clone_driver,
     expert_driver,
     make_env,
@@ -29,8 +30,13 @@ from chauffeurnet.baselines.trainer import (
 
 
 def collect_demonstrations(out_path: str | Path, episodes: int, base_seed: int,
+                           noise_rate: float = 0.0, noise_max_steps: int = 1,
                            progress: bool = True) -> dict:
-    """The expert drives seeds base_seed.. base_seed+episodes-1; all pairs go to one file."""
+    """The expert drives seeds base_seed.. base_seed+episodes-1; all pairs go to one file.
+
+    With noise_rate > 0 the played keys are perturbed (KeyNoise, seeded per track) and the
+    rewards are those of the perturbed drive, not the expert's own.
+    """
     if episodes < 1:
         raise ValueError(f"collect.episodes must be >= 1, got {episodes}")
     env = make_env()
@@ -38,7 +44,8 @@ def collect_demonstrations(out_path: str | Path, episodes: int, base_seed: int,
     results: list[EpisodeResult] = []
     t0 = time.perf_counter()
     for seed in range(base_seed, base_seed + episodes):
-        r = run_episode(env, driver, seed, record=True)
+        noise = KeyNoise(noise_rate, noise_max_steps, seed) if noise_rate > 0 else None
+        r = run_episode(env, driver, seed, record=True, noise=noise)
         results.append(r)
         if progress:
             print(f"seed {seed}: reward {r.reward:.1f} in {r.steps} steps, tiles "

@@ -14,7 +14,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from chauffeurnet.baselines.actions import CLASS_ACTIONS, class_to_action
+from chauffeurnet.baselines.actions import ACCELERATE, CLASS_ACTIONS, LEFT, RIGHT, class_to_action
 from chauffeurnet.baselines.carracing_expert import TrackExpert
 from chauffeurnet.baselines.network import BCNet
 from chauffeurnet.baselines.preprocess import preprocess_frames
@@ -78,9 +78,41 @@ def clone_driver(model: BCNet) -> Driver:
     return drive
 
 
+class KeyNoise:
+    """Perturbs the played keys while recording, so that the data shows recoveries.
+
+    A clone trained on a perfect centre-line driver never sees the car off the line, drifts
+    there and cannot get back (measured: 20 unseen tracks, no full lap). So, at collection
+    only, with probability `rate` per step a random key (left, right or accelerate) is held for
+    1..max_steps steps instead of the expert's; the recorded label stays the expert's choice,
+    which is the correction the clone should learn (as in DART, Laskey et al. 2017).
+    """
+
+    _KEYS = (LEFT, RIGHT, ACCELERATE)
+
+    def __init__(self, rate: float, max_steps: int, seed: int) -> None:
+        if not 0.0 <= rate < 1.0 or max_steps < 1:
+            raise ValueError(f"noise rate must be in [0, 1) and steps >= 1, got {rate}, "
+                             f"{max_steps}")
+        self.rate, self.max_steps = rate, max_steps
+        self._rng = np.random.default_rng(seed)
+        self._left, self._key = 0, 0
+
+    def __call__(self, label: int) -> int:
+        """The key to play instead of the expert's `label`."""
+        if self._left == 0 and self._rng.random() < self.rate:
+            self._left = int(self._rng.integers(1, self.max_steps + 1))
+            self._key = int(self._rng.choice(self._KEYS))
+        if self._left == 0:
+            return label
+        self._left -= 1
+        return self._key
+
+
 def run_episode(env: gym.Env, driver: Driver, seed: int, record: bool = False,
-                video: bool = False) -> EpisodeResult:
-    """One seeded track; `record` keeps (frame, key combination) pairs, `video` keeps renders."""
+                video: bool = False, noise: KeyNoise | None = None) -> EpisodeResult:
+    """One seeded track; `record` keeps (frame, driver's key combination) pairs, `video` keeps
+    renders; `noise` changes the played keys, never the recorded ones."""
     frame, _ = env.reset(seed=seed)
     frames, keys, renders = [], [], []
     total, steps = 0.0, 0
@@ -89,7 +121,8 @@ def run_episode(env: gym.Env, driver: Driver, seed: int, record: bool = False,
         if record:
             frames.append(frame)
             keys.append(CLASS_ACTIONS[label])
-        frame, reward, terminated, truncated, _ = env.step(class_to_action(label))
+        played = label if noise is None else noise(label)
+        frame, reward, terminated, truncated, _ = env.step(class_to_action(played))
         if video:
             renders.append(env.render())
         total += float(reward)
