@@ -7,7 +7,7 @@ B_{k-1} already says where the agent was, M where it has been.
 
 One step on the heatmap grid (h x w at stride s):
 
-    z_k   = W_F * F  +  conv3x3([M_{k-1}, B_{k-1}])  +  e_k      # W_F * F computed once
+    z_k   = W_F * F  +  conv3x3([M_{k-1}, B_{k-1}]) + e_k       # W_F * F computed once
     x_k   = DilatedBlock(d) ... (relu(z_k))                     # receptive field for the motion
     P_k   = 1x1 head (waypoint logits, spatial softmax over all h*w cells in the loss)
     B_k   = 1x1 head (agent box logits, per-pixel sigmoid)
@@ -16,7 +16,7 @@ One step on the heatmap grid (h x w at stride s):
 
 W_F * F is linear in F and the same at every step, so it is computed once: this keeps the wide
 feature map out of the loop. e_k is a learned per-step embedding (one-hot planes of k through a
-1x1 conv, as a bias).
+1x1 conv), folded into the bias of the 3x3 conv.
 
 Memory: M_0 is the past-poses channel max-pooled to the grid; after step k it gains 1 at one cell:
 the arg-max of P_k (hard, not differentiable) by default, or the ground-truth cell with
@@ -35,7 +35,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from chauffeurnet.model.blocks import PRIOR_LOGIT, DilatedBlock, step_planes
+from chauffeurnet.model.blocks import PRIOR_LOGIT, DilatedBlock, StepConv
 from chauffeurnet.model.heatmap import gather_patches
 
 
@@ -73,9 +73,7 @@ class AgentRNN(nn.Module):
         self.num_steps = num_steps
         self.speed_scale_mps = speed_scale_mps
         self.from_features = nn.Conv2d(feature_channels, width, 1)
-        self.from_state = nn.Conv2d(2, width, 3, padding=1, bias=False)
-        self.step_embedding = nn.Embedding(num_steps, width)
-        nn.init.zeros_(self.step_embedding.weight)
+        self.from_state = StepConv(2, width, num_steps)
         self.blocks = nn.Sequential(*[DilatedBlock(width, d) for d in dilations])
         self.heads = nn.Conv2d(width, 2, 1)  # channel 0: waypoint, 1: box
         with torch.no_grad():
@@ -102,7 +100,7 @@ class AgentRNN(nn.Module):
             # memory in the box's dtype: under bf16 autocast a mixed cat would promote to fp32
             # and be cast back for the conv, two extra full-map copies per step
             state = torch.cat([memory.to(box.dtype), box], dim=1)  # [B, 2, h, w]
-            z = base + self.from_state(state) + step_planes(self.step_embedding, k)
+            z = base + self.from_state(state, k)
             x = self.blocks(F.relu(z))  # [B, width, h, w]
             heads = self.heads(x)  # [B, 2, h, w]
             wp_logits, bx_logits = heads[:, 0], heads[:, 1]  # [B, h, w]

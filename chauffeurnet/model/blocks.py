@@ -24,10 +24,18 @@ class DilatedBlock(nn.Module):
         return x + F.relu(self.conv(x))
 
 
-def step_planes(embedding: nn.Embedding, k: int) -> torch.Tensor:
-    """Step k as a learned bias [1, C, 1, 1]: the same as feeding one-hot constant planes of k
-    through a 1x1 conv, without materialising N planes per step."""
-    return embedding.weight[k].view(1, -1, 1, 1)
+class StepConv(nn.Module):
+    """3x3 conv of the fed-back heatmaps with a learned bias per step k: the step embedding e_k
+    (the same as one-hot planes of k through a 1x1 conv), folded into the conv's bias so that it
+    costs no extra full-map add in a loop that runs N times per sample."""
+
+    def __init__(self, in_channels: int, out_channels: int, num_steps: int) -> None:
+        super().__init__()
+        self.conv = nn.Conv2d(in_channels, out_channels, 3, padding=1, bias=False)
+        self.step_bias = nn.Parameter(torch.zeros(num_steps, out_channels))
+
+    def forward(self, x: torch.Tensor, k: int) -> torch.Tensor:
+        return F.conv2d(x, self.conv.weight, self.step_bias[k], padding=1)
 
 
 PRIOR_LOGIT = -4.0

@@ -12,7 +12,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from chauffeurnet.model.blocks import PRIOR_LOGIT, DilatedBlock, step_planes
+from chauffeurnet.model.blocks import PRIOR_LOGIT, DilatedBlock, StepConv
 
 
 class PerceptionRNN(nn.Module):
@@ -26,9 +26,7 @@ class PerceptionRNN(nn.Module):
         super().__init__()
         self.num_steps = num_steps
         self.from_features = nn.Conv2d(feature_channels, width, 1)
-        self.from_previous = nn.Conv2d(1, width, 3, padding=1, bias=False)
-        self.step_embedding = nn.Embedding(num_steps, width)
-        nn.init.zeros_(self.step_embedding.weight)
+        self.from_previous = StepConv(1, width, num_steps)
         self.blocks = nn.Sequential(*[DilatedBlock(width, d) for d in dilations])
         self.head = nn.Conv2d(width, 1, 1)
         nn.init.constant_(self.head.bias, PRIOR_LOGIT)
@@ -38,7 +36,7 @@ class PerceptionRNN(nn.Module):
         base = self.from_features(features)  # [B, width, h, w]
         logits = []
         for k in range(self.num_steps):
-            z = base + self.from_previous(objects) + step_planes(self.step_embedding, k)
+            z = base + self.from_previous(objects, k)
             step_logits = self.head(self.blocks(F.relu(z)))  # [B, 1, h, w]
             objects = torch.sigmoid(step_logits)
             logits.append(step_logits)

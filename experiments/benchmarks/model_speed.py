@@ -110,36 +110,48 @@ def plan_step(preset: str, channels_last: bool, bf16: bool, compiled: bool) -> C
 
 def median_seconds(
     variants: dict[str, Callable[[], None]], rounds: int, calls: int
-) -> dict[str, float]:
-    """Median over interleaved rounds of the mean time of ``calls`` calls; warm-up first (this is
-    where torch.compile compiles, reported separately)."""
+) -> dict[str, tuple[float, float]]:
+    """Median over interleaved rounds of the mean wall time and the mean CPU time (all threads of
+    this process) of ``calls`` calls; warm-up first (where torch.compile compiles).
+
+    CPU time is the figure that survives other processes on the shared cores: wall time counts
+    the time this process waited for a core, CPU time does not.
+    """
     for name, fn in variants.items():
         start = time.perf_counter()
         fn()
         fn()
         print(f"  warm-up {name}: {time.perf_counter() - start:.1f} s", flush=True)
-    samples: dict[str, list[float]] = {name: [] for name in variants}
+    samples: dict[str, list[tuple[float, float]]] = {name: [] for name in variants}
     for _ in range(rounds):
         for name, fn in variants.items():
-            start = time.perf_counter()
+            wall, cpu = time.perf_counter(), time.process_time()
             for _ in range(calls):
                 fn()
-            samples[name].append((time.perf_counter() - start) / calls)
-    return {name: statistics.median(values) for name, values in samples.items()}
+            samples[name].append(
+                ((time.perf_counter() - wall) / calls, (time.process_time() - cpu) / calls)
+            )
+    return {
+        name: (statistics.median(v[0] for v in values), statistics.median(v[1] for v in values))
+        for name, values in samples.items()
+    }
 
 
-def report(title: str, seconds: dict[str, float], per_call_samples: int, goal: float | None):
-    baseline = next(iter(seconds.values()))
+def report(
+    title: str, seconds: dict[str, tuple[float, float]], batch: int, goal: float | None
+) -> None:
+    """Training (batch > 1): samples/s; planning (batch 1): ms. Goals are judged on wall time."""
+    baseline = next(iter(seconds.values()))[0]
     print(f"\n{title}")
-    for name, s in seconds.items():
-        if per_call_samples > 1:
-            figure = f"{per_call_samples / s:7.1f} samples/s"
-            meets = goal is not None and per_call_samples / s >= goal
+    for name, (wall, cpu) in seconds.items():
+        if batch > 1:
+            figure = f"{batch / wall:6.1f} samples/s ({batch / cpu:6.1f} per CPU-second)"
+            meets = goal is not None and batch / wall >= goal
         else:
-            figure = f"{1000 * s:7.1f} ms"
-            meets = goal is not None and 1000 * s <= goal
+            figure = f"{1000 * wall:6.1f} ms ({1000 * cpu:6.1f} ms CPU)"
+            meets = goal is not None and 1000 * wall <= goal
         mark = f"  goal {'met' if meets else 'MISSED'}" if goal is not None else ""
-        print(f"  {name:<34} {figure}   x{baseline / s:4.2f}{mark}")
+        print(f"  {name:<34} {figure}   x{baseline / wall:4.2f}{mark}")
 
 
 def benchmark_preset(preset: str, args: argparse.Namespace) -> None:
