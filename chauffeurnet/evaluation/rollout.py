@@ -19,7 +19,7 @@ from chauffeurnet.data.recorder import Recorder
 from chauffeurnet.evaluation.outcomes import Trace
 from chauffeurnet.planning.controller import ControllerConfig, PurePursuitController
 from chauffeurnet.planning.plan import Plan, Planner
-from chauffeurnet.scenario_names import env_id
+from chauffeurnet.scenario_names import SCENARIOS, env_id
 from chauffeurnet.sim.control import action_from, ego_state, take_over
 
 
@@ -52,12 +52,13 @@ def run_rollout(
     judged on the same window, from the end of the warm-up on."""
     config = config or RolloutConfig()
     ticks_per_frame = round(config.simulation_hz * config.plan_dt_s)
-    env = gymnasium.make(
-        env_id(scenario),
-        config={**config.env_config, "ego": "expert", "simulation_frequency": config.simulation_hz,
-                "policy_frequency": config.simulation_hz},
-        render_mode="rgb_array" if render else None,
-    )
+    env_config = {"ego": "expert", "simulation_frequency": config.simulation_hz,
+                  "policy_frequency": config.simulation_hz}
+    if scenario in SCENARIOS:  # ours: the event (parked car, leader, light...) after warm-up
+        env_config["event_delay_s"] = config.warmup_s
+    env_config.update(config.env_config)
+    env = gymnasium.make(env_id(scenario), config=env_config,
+                         render_mode="rgb_array" if render else None)
     clock = {"simulation": 0.0, "planning": 0.0, "other": 0.0}
     try:
         t0 = time.perf_counter()

@@ -7,8 +7,12 @@ Interface (external checks rely on it):
   highway-env's sign: positive turns to the driver's right (clockwise seen from above).
 - ``info`` of reset and every step: ``crashed``, ``offroad``, ``red_light_violation`` (this
   step: the ego's front bumper crossed a stop line while its light was red), ``arrived``.
-- Terminates on crash or arrival, truncates at ``duration_s``. ``simulation_frequency`` (Hz)
-  must be a multiple of ``policy_frequency`` (Hz); defaults 10 and 5 (0.2 s policy steps).
+- Terminates on crash or arrival, truncates at ``duration_s + event_delay_s``.
+- ``event_delay_s`` (default 0): seconds of ordinary driving before the scenario's event (the
+  parked car, the slow leader, the perturbation, the light). The closed-loop evaluation sets it
+  to its expert warm-up, so the event meets the planner, not the expert.
+- ``simulation_frequency`` (Hz) must be a multiple of ``policy_frequency`` (Hz); defaults 10
+  and 5 (0.2 s policy steps).
 
 Variation: ``reset(seed=k)`` with k in 0..19 gives the scenario's 20 standard variations
 (the grid each scenario documents); any other seed, or none, draws a new one. All randomness
@@ -50,6 +54,7 @@ class ChauffeurEnv(AbstractEnv):
                 "simulation_frequency": 10,  # [Hz]
                 "policy_frequency": 5,  # [Hz]
                 "duration_s": 40.0,
+                "event_delay_s": 0.0,
                 "ego": "expert",
                 "screen_width": 600,
                 "screen_height": 600,
@@ -166,7 +171,7 @@ class ChauffeurEnv(AbstractEnv):
         self._after_policy_step()
         obs = self.observation_type.observe()
         terminated = bool(ego.crashed or self.has_arrived())
-        truncated = bool(self.time >= self.config["duration_s"] - 1e-9)
+        truncated = self._is_truncated()
         info = self._info(obs, action)
         if self.render_mode == "human":
             self.render()
@@ -235,4 +240,5 @@ class ChauffeurEnv(AbstractEnv):
         return bool(self.vehicle.crashed or self.has_arrived())
 
     def _is_truncated(self) -> bool:
-        return bool(self.time >= self.config["duration_s"] - 1e-9)
+        limit_s = self.config["duration_s"] + self.config["event_delay_s"]
+        return bool(self.time >= limit_s - 1e-9)

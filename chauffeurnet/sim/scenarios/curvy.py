@@ -156,11 +156,14 @@ class RecoveryEnv(CurvyRoadEnv):
         ego.on_state_update()
         ego.target_lane_index = index
         ego.plan_route_to(ego.route[-1][1])
-        if self.config["perturbation_time_s"] <= 0:
+        if self._perturbation_time_s() <= 0:
             self._apply_perturbation()
 
+    def _perturbation_time_s(self) -> float:
+        return self.config["perturbation_time_s"] + self.config["event_delay_s"]
+
     def _after_tick(self) -> None:
-        if not self._perturbed and self.road.time_s >= self.config["perturbation_time_s"] - 1e-9:
+        if not self._perturbed and self.road.time_s >= self._perturbation_time_s() - 1e-9:
             self._apply_perturbation()
 
     def _apply_perturbation(self) -> None:

@@ -88,8 +88,10 @@ class SignalizedIntersectionEnv(ChauffeurEnv):
                         else self.MANEUVER_ORDER[int(rng.integers(3))])
         self.maneuver = maneuver
         destination = MANEUVERS[maneuver]
-        self._add_ego(("o0", "ir0", 0), float(rng.uniform(25.0, 40.0)),
-                      float(rng.uniform(7.0, 10.0)), destination)
+        start_m, speed_mps = float(rng.uniform(25.0, 40.0)), float(rng.uniform(7.0, 10.0))
+        if self.config["event_delay_s"] > 0:  # reach the light after the delay, not before
+            start_m, speed_mps = max(0.0, start_m - 40.0), min(speed_mps, 7.0)
+        self._add_ego(("o0", "ir0", 0), start_m, speed_mps, destination)
         self.destination = (f"il{destination[-1]}", destination, 25.0)
         for _ in range(self.config["initial_vehicles"]):
             self._spawn(float(rng.uniform(0.0, 90.0)))

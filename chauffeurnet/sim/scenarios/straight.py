@@ -102,16 +102,25 @@ class NudgeEnv(ChauffeurEnv):
         ego_lane = ("u0", "u1", 1)
         self._add_ego(ego_lane, start_m, speed_mps, "u1")
         lane = self.road.network.get_lane(ego_lane)
-        parked_s_m = start_m + ahead_m
+        # With an event delay the parked car is as far ahead as the ego gets by then.
+        parked_s_m = start_m + ahead_m + speed_mps * self.config["event_delay_s"]
         parked_xy = lane.position(parked_s_m, self.config["parked_lateral_m"])
         parked = ParkedVehicle(self.road, parked_xy, lane.heading_at(parked_s_m))
         self._register(parked)
         self.road.vehicles.append(parked)
         self.destination = ("u0", "u1", parked_s_m + 60.0)
+        # Until the event the expert keeps its lane (it may slow down): the way around the
+        # parked car is for whoever drives after the delay to find.
+        self.vehicle.enable_lane_change = self.config["event_delay_s"] <= 0
         if rng.uniform() < self.config["left_lane_traffic_probability"]:
             behind_m = float(rng.uniform(0.0, 40.0))
             self._add_traffic(("u0", "u1", 0), max(start_m - behind_m, 0.0),
                               float(rng.uniform(9.0, 13.0)), "u1", lane_change=False)
+
+
+    def _after_tick(self) -> None:
+        if self.road.time_s >= self.config["event_delay_s"] - 1e-9:
+            self.vehicle.enable_lane_change = True
 
 
 class SlowCarEnv(ChauffeurEnv):
@@ -145,8 +154,12 @@ class SlowCarEnv(ChauffeurEnv):
         start_m = 20.0
         index = ("w0", "w1", 0)
         self._add_ego(index, start_m, self.config["speed_limit_mps"], "w1")
+        # With an event delay the ego closes in on the leader meanwhile: start it further ahead.
+        delay_s = self.config["event_delay_s"]
+        leader_s_m = start_m + gap_m + 5.0 + (self.config["speed_limit_mps"] - leader_mps) * delay_s
         # at v == v0 with nobody ahead IDM's acceleration is 0: the leader keeps its speed
-        self._add_traffic(index, start_m + gap_m + 5.0, leader_mps, "w1",
+        self._add_traffic(index, leader_s_m, leader_mps, "w1",
                           target_speed_mps=leader_mps, lane_change=False, min_gap_m=0.0)
-        self.destination = ("w0", "w1", start_m + self.config["destination_ahead_m"])
+        self.destination = ("w0", "w1", start_m + self.config["destination_ahead_m"]
+                            + self.config["speed_limit_mps"] * delay_s)
 
