@@ -3,8 +3,8 @@
 All numbers are ours (the paper gives no layers). Both full presets give a 50 x 50 heatmap:
 the cpu preset (200 x 200 px at 0.4 m/px) at stride 4, the paper preset (400 x 400 px at
 0.2 m/px) at stride 8, so AgentRNN, which runs 10 times, costs the same at both and one heatmap
-cell is 1.6 m either way. FeatureNet widths were sized for >= 50 training samples/s at the cpu
-preset on 2 CPU cores (see experiments/benchmarks/model_speed.py). The recurrent heads dominate
+cell is 1.6 m either way. Widths were sized aiming at >= 50 training samples/s at the cpu preset
+on 2 CPU cores; measured figures in chauffeurnet/model/README.md. The recurrent heads dominate
 training time (20 full-map steps per sample, memory-bound), so PerceptionRNN, an auxiliary task,
 is half as wide as AgentRNN.
 """
