@@ -19,6 +19,7 @@ out_dir: runs/${experiment_name}
 resume: false         # continue from out_dir/last.pt
 stop_at_step: null    # stop early at this step (state saved); resume=true continues
 threads: 0            # torch intra-op threads; 0 = torch's default
+precision: fp32       # fp32 | bf16 (autocast of the forward pass; losses stay fp32)
 progress: true
 experiment_name: default
 hydra:

@@ -33,6 +33,7 @@ from chauffeurnet.training.checkpoint import (
 )
 from chauffeurnet.training.distributed import Runtime, init_runtime, shutdown
 from chauffeurnet.training.metrics import constant_velocity_px, waypoint_l2_px
+from chauffeurnet.training.precision import as_float, autocast
 from chauffeurnet.training.sampler import StepBatchSampler
 from rasterizer.frame import RasterConfig
 
@@ -151,7 +152,7 @@ def validate(
         if b >= max_batches:
             break
         batch = _to_device(batch, device)
-        out = model(batch["inputs"])
+        out = model(batch["inputs"])  # fp32: validation measures the model as it plans
         target, valid = batch["waypoints_px"], batch["valid"]
         s, c = waypoint_l2_px(out.waypoints_px.float(), target, valid)
         sums["model"] += s.cpu()
@@ -259,9 +260,10 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     for step in range(start_step, stop_at):
         batch = _to_device(next(batches), device)
         generator = torch.Generator().manual_seed(int(cfg.seed) * 1_000_003 + step)
-        out = net(batch["inputs"], target_waypoints_px=batch["waypoints_px"], heads=heads)
+        with autocast(device, cfg.precision):
+            out = net(batch["inputs"], target_waypoints_px=batch["waypoints_px"], heads=heads)
         loss, terms = total_loss(
-            out, Targets(**{k: batch[k] for k in TARGET_KEYS}), weights,
+            as_float(out), Targets(**{k: batch[k] for k in TARGET_KEYS}), weights,
             imitation_weight=batch["imitation_weight"],
             imitation_dropout_p=float(cfg.loss.imitation_dropout_p), generator=generator,
         )
