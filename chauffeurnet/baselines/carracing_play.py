@@ -20,6 +20,7 @@ from chauffeurnet.baselines.network import BCNet
 from chauffeurnet.baselines.preprocess import preprocess_frames
 
 ENV_ID = "CarRacing-v3"
+ENV_FPS = 50  # CarRacing's simulation steps per second
 
 # A driver sees the env (for the scripted expert's geometry) and the frame [96, 96, 3] uint8 it
 # is to act on, and returns a class label.
@@ -158,10 +159,11 @@ def summarize(results: list[EpisodeResult]) -> dict:
     }
 
 
-def write_video(path: str | Path, frames: np.ndarray, fps: int = 25, every: int = 2) -> None:
-    """Animated GIF of frames [T, H, W, 3] uint8, keeping one frame in `every` (size)."""
+def write_video(path: str | Path, frames: np.ndarray, every: int = 4) -> None:
+    """Real-time animated GIF of frames [T, H, W, 3] uint8 at 50 steps/s, keeping one frame
+    in `every` (a 1000-step lap at every=4 is about 2.5 MB)."""
     import imageio.v2 as imageio
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    imageio.mimsave(path, list(frames[::every]), duration=1.0 / fps, loop=0)
+    imageio.mimsave(path, list(frames[::every]), duration=every / ENV_FPS, loop=0)
