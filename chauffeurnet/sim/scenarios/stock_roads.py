@@ -93,7 +93,25 @@ class RoundaboutEnv(ChauffeurEnv):
                 lane.speed_limit, lane.priority = self.config["link_limit_mps"], 0
         return self._new_road(network)
 
+    WRECK_CLEARED_S = 1.0
+
+    def _after_policy_step(self) -> None:
+        """Clear wrecks of traffic after ``WRECK_CLEARED_S``: two cars leaving the two-lane ring
+        side by side can collide (highway-env's lane keeping), and their wreck would block the
+        ego until the time limit. The ego and anything it hit are never removed."""
+        ego = self.vehicle
+        wrecks = self.__dict__.setdefault("_wreck_since_s", {})
+        kept = []
+        for v in self.road.vehicles:
+            if v is not ego and v.crashed and not ego.crashed:
+                since_s = wrecks.setdefault(id(v), self.time)
+                if self.time - since_s >= self.WRECK_CLEARED_S:
+                    continue
+            kept.append(v)
+        self.road.vehicles = kept
+
     def _make_vehicles(self) -> None:
+        self._wreck_since_s = {}
         rng = self.np_random
         if self.is_standard_variation():
             exit_name = self.EGO_EXITS[self.scenario_seed % 3]
@@ -102,8 +120,11 @@ class RoundaboutEnv(ChauffeurEnv):
             exit_name = self.EGO_EXITS[int(rng.integers(3))]
             start_m = float(rng.uniform(60.0, 95.0))
         destination = EXITS[exit_name]
-        self._add_ego(("ser", "ses", 0), start_m, self.config["access_limit_mps"] * 0.8,
-                      destination)
+        ego = self._add_ego(("ser", "ses", 0), start_m, self.config["access_limit_mps"] * 0.8,
+                            destination)
+        # MOBIL would move the ego to the other ring lane, from which its exit cannot be taken
+        # (the exits leave from one lane); a roundabout is driven in the lane one entered.
+        ego.enable_lane_change = False
         self.destination = (destination.replace("r", "s"), destination, 15.0)
         destinations = list(EXITS.values())
         for _ in range(self.config["vehicles_count"]):
