@@ -153,8 +153,18 @@ def lanes_ahead(
     return out
 
 
+OFFROAD_MARGIN_M = 0.5
+
+
 def is_offroad(road: Road, vehicle: Vehicle) -> bool:
-    """True when the vehicle's centre lies on no lane of the network."""
-    if vehicle.lane is not None and vehicle.lane.on_lane(vehicle.position):
+    """True when the vehicle's centre lies more than ``OFFROAD_MARGIN_M`` outside every lane.
+
+    The margin absorbs the slivers where highway-env's lane pieces do not tile the road (the
+    sine links of the roundabout meet the ring with a gap of a few decimetres); a car whose
+    centre is beyond it has half its body off the drivable area.
+    """
+    margin = OFFROAD_MARGIN_M
+    if vehicle.lane is not None and vehicle.lane.on_lane(vehicle.position, margin=margin):
         return False
-    return not any(lane.on_lane(vehicle.position) for lane in road.network.lanes_list())
+    return not any(lane.on_lane(vehicle.position, margin=margin)
+                   for lane in road.network.lanes_list())
