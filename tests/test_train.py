@@ -102,3 +102,21 @@ def test_two_process_ddp_step_on_cpu(episodes, tmp_path):
     tmp.spawn(_ddp_worker, args=(2, port, episodes, tmp_path), nprocs=2, join=True)
     state = load_checkpoint(tmp_path / "last.pt")
     assert state["step"] == 2  # only rank 0 writes; both ranks stepped in lockstep
+
+
+@pytest.mark.parametrize("launcher,target", [("local", "JoblibLauncher"),
+                                             ("slurm", "SlurmLauncher")])
+def test_sweep_launchers_compose(launcher, target):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("train", overrides=[f"hydra/launcher={launcher}", "experiment=m4"],
+                      return_hydra_config=True)
+    assert cfg.hydra.launcher._target_.endswith(target)
+    assert cfg.hydra.sweep.subdir == "m4"
+
+
+def test_bf16_training_runs_and_keeps_fp32_weights(episodes, tmp_path):
+    final = run_training(tiny_cfg(episodes, tmp_path, "experiment=m2", "precision=bf16",
+                                  "steps=2", "val_every=2"))
+    assert final["step"] == 2
+    weights = load_checkpoint(tmp_path / "last.pt")["model"]
+    assert all(w.dtype in (torch.float32, torch.int64) for w in weights.values())
