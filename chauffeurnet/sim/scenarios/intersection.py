@@ -43,7 +43,8 @@ class SignalizedIntersectionEnv(ChauffeurEnv):
             "approach_limit_mps": 12.0, "straight_limit_mps": 11.0,
             "right_turn_limit_mps": 5.0, "left_turn_limit_mps": 6.5,
             "initial_vehicles": 8, "spawn_probability": 0.03,
-            "duration_s": 50.0, "show_trajectories": False,
+            # a 44 s signal cycle: a queue can take two of them
+            "duration_s": 70.0, "show_trajectories": False,
         })
         return config
 
