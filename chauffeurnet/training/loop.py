@@ -13,10 +13,11 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 from torch.nn.parallel import DistributedDataParallel
-from torch.utils.data import DataLoader
+from torch.utils.data import DataLoader, Subset
 from tqdm import tqdm
 
 from chauffeurnet.data.collection import list_episodes
@@ -243,8 +244,12 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     workers = int(cfg.data.workers)
     loader = DataLoader(train_set, batch_sampler=sampler, num_workers=workers,
                         pin_memory=device.type == "cuda", persistent_workers=workers > 0)
+    # The same samples every validation, spread evenly over all validation episodes.
+    val_count = min(len(val_sets["val_clean"]), cfg.val_batches * cfg.batch_size)
+    val_keys = np.linspace(0, len(val_sets["val_clean"]) - 1, val_count).round().astype(int)
     val_loaders = {
-        name: DataLoader(ds, batch_size=cfg.batch_size, shuffle=False, num_workers=0)
+        name: DataLoader(Subset(ds, val_keys.tolist()), batch_size=cfg.batch_size,
+                         shuffle=False, num_workers=0)
         for name, ds in val_sets.items()
     }
     log = MetricsLog(out_dir, start_step, runtime.is_main)
