@@ -1,7 +1,10 @@
 """One closed-loop episode: the expert drives the warm-up, then the planner drives.
 
 The Recorder logs a frame every 0.2 s exactly as in data collection, so the planner sees the
-Scene training saw; between replans the controller runs at the simulation rate.
+Scene training saw; between replans the controller runs at the simulation rate. A policy with
+``act(scene) -> (steering_left_rad, acceleration_mps2)`` instead of ``plan`` (the end-to-end
+clone of chauffeurnet.baselines) drives without Plan or controller: its command is held for the
+frame's ticks.
 """
 
 from __future__ import annotations
@@ -72,7 +75,8 @@ def run_rollout(
         warmup_ticks = round(config.warmup_s * config.simulation_hz)
         controller = PurePursuitController(config.controller)
         plans: list[tuple[int, Plan]] = []
-        plan = origin = None
+        plan = origin = command = None
+        direct = hasattr(planner, "act")  # the end-to-end clone: (steering_left_rad, accel)
         speed_at_plan = elapsed_s = 0.0
         takeover_frame = 0
         crashed, offroad_ticks, red = False, 0, 0
@@ -86,12 +90,18 @@ def run_rollout(
             if in_control and tick % ticks_per_frame == 0:
                 t0 = time.perf_counter()
                 scene = episode.scene(-1, config.t_pose_s, config.t_scene_s, 0)
-                plan = planner.plan(scene)
-                clock["planning"] += time.perf_counter() - t0
-                state = ego_state(env)
-                origin, speed_at_plan, elapsed_s = state[:3], float(state[3]), 0.0
-                plans.append((len(episode) - 1, plan))
-            if in_control:
+                if direct:  # a policy commands the car itself, held for the frame's ticks
+                    command = planner.act(scene)
+                    clock["planning"] += time.perf_counter() - t0
+                else:
+                    plan = planner.plan(scene)
+                    clock["planning"] += time.perf_counter() - t0
+                    state = ego_state(env)
+                    origin, speed_at_plan, elapsed_s = state[:3], float(state[3]), 0.0
+                    plans.append((len(episode) - 1, plan))
+            if in_control and direct:
+                action = action_from(*command)
+            elif in_control:
                 state = ego_state(env)
                 control = controller.control(plan, origin, state[:3], float(state[3]),
                                              elapsed_s, speed_at_plan)
