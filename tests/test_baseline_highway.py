@@ -37,7 +37,7 @@ from chauffeurnet.baselines.highway_pipeline import collection_order, train_from
 from chauffeurnet.baselines.highway_policy import BCPolicy
 from chauffeurnet.baselines.trainer import load_checkpoint
 from chauffeurnet.data.episode import Episode, Frame
-from chauffeurnet.evaluation.planners import bc_checkpoint, make_planner
+from chauffeurnet.evaluation.planners import absolute_spec, bc_checkpoint, make_planner
 from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
 from rasterizer.scene import LightState
 from tests.helpers import driving_episode, straight_map
@@ -113,12 +113,17 @@ def test_collection_order_interleaves_scenarios() -> None:
         "a_001000.npz", "b_001000.npz", "a_001001.npz", "b_001001.npz"]
 
 
-def test_bc_spec_survives_the_cli_making_it_absolute() -> None:
+def test_bc_spec_paths_are_made_absolute_by_the_cli() -> None:
     assert bc_checkpoint("bc:x/bc.pt") == Path("x/bc.pt")
-    assert bc_checkpoint("/work/bc:x/bc.pt") == Path("/work/x/bc.pt")
-    assert bc_checkpoint("/work/bc:/abs/bc.pt") == Path("/abs/bc.pt")
-    assert bc_checkpoint("/work/abc:x.pt") is None
     assert bc_checkpoint("constant-velocity") is None
+    assert bc_checkpoint("runs/m4/best.pt") is None
+
+    def to_absolute(path: str) -> str:
+        return path if path.startswith("/") else f"/work/{path}"
+
+    assert absolute_spec("bc:x/bc.pt", to_absolute) == "bc:/work/x/bc.pt"
+    assert absolute_spec("runs/best.pt", to_absolute) == "/work/runs/best.pt"
+    assert absolute_spec("expert", to_absolute) == "expert"
 
 
 def _braking_episode(seed: int, frames: int = 30) -> Episode:

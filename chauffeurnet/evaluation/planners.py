@@ -17,16 +17,18 @@ BC_PREFIX = "bc:"
 
 
 def bc_checkpoint(spec: str) -> Path | None:
-    """The clone checkpoint of a ``bc:PATH`` spec, else None.
+    """The clone checkpoint of a ``bc:PATH`` spec, else None."""
+    return Path(spec.removeprefix(BC_PREFIX)) if spec.startswith(BC_PREFIX) else None
 
-    The CLI makes every planner spec absolute, turning ``bc:x.pt`` into ``/cwd/bc:x.pt``, so
-    the marker is looked for at the start of any path component; PATH is relative to what
-    precedes it unless absolute.
-    """
-    head, marker, tail = spec.partition(BC_PREFIX)
-    if not marker or not (head == "" or head.endswith("/")):
-        return None
-    return Path(tail) if Path(tail).is_absolute() or head == "" else Path(head) / tail
+
+def absolute_spec(spec: str, to_absolute) -> str:
+    """The spec with its file path (if any) made absolute by ``to_absolute`` (Hydra's, in the
+    CLI, since a run may change the working directory)."""
+    if spec in (EXPERT, "constant-velocity"):
+        return spec
+    if spec.startswith(BC_PREFIX):
+        return BC_PREFIX + str(to_absolute(spec.removeprefix(BC_PREFIX)))
+    return str(to_absolute(spec))
 
 
 def make_planner(spec: str, device: str = "cpu") -> Planner | BCPolicy | None:
