@@ -1,0 +1,20 @@
+planner: runs/m2_cpu/best.pt
+scenarios:
+- nudge
+- recovery
+- slow-car
+episodes: 20
+seed_offset: 0
+workers: 2
+videos: 1
+compare_to_expert: true
+device: cpu
+out_dir: experiments/results/suite/m2_cpu_paper
+progress: false
+rollout:
+  warmup_s: 8.0
+  simulation_hz: 10
+  plan_dt_s: 0.2
+  t_pose_s: 8.0
+  t_scene_s: 1.0
+  env_config: {}
