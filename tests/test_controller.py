@@ -80,3 +80,21 @@ def test_plan_rejects_bad_arrays():
         Plan(np.zeros((10, 2)), np.zeros(9), np.zeros(10))
     with pytest.raises(ValueError, match="NaN"):
         Plan(np.full((10, 2), np.nan), np.zeros(10), np.zeros(10))
+
+
+@pytest.mark.slow
+def test_tracks_the_experts_plans_on_curves_in_highway_env():
+    """Closed loop on curvy-road with the expert's own logged future as the plan: the
+    controller must stay within 0.3 m (mean) of the expert's path."""
+    from chauffeurnet.evaluation.geometry import project_on_polyline
+    from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
+    from chauffeurnet.planning.log_replay import LogReplayPlanner
+
+    config = RolloutConfig(env_config={"vehicles_count": 0, "duration_s": 30.0})
+    for seed in (0, 1):
+        expert = run_rollout("curvy-road", seed, None, config).episode
+        followed = run_rollout("curvy-road", seed, LogReplayPlanner(expert), config)
+        path = followed.trace.ego[:, :2]
+        _, lateral = project_on_polyline(expert.ego[:, :2], path)
+        assert np.abs(lateral).mean() < 0.3, (seed, np.abs(lateral).mean())
+        assert not followed.trace.crashed and followed.trace.offroad_ticks == 0
