@@ -58,3 +58,11 @@ def test_evaluate_config_has_the_documented_options():
                                              "episodes=3", "seed_offset=100", "workers=1"])
     assert (cfg.planner, list(cfg.scenarios), cfg.episodes, cfg.seed_offset, cfg.workers) == (
         "constant-velocity", ["nudge"], 3, 100, 1)
+
+
+@pytest.mark.parametrize("planner", ["expert", "constant-velocity"])
+def test_stock_highway_env_runs_with_any_planner(planner):
+    row = run_job(SuiteJob("stock/highway-v0", 0, planner,
+                           RolloutConfig(env_config={"duration": 12}), compare_to_expert=False))
+    assert row["error"] == "" and row["outcome"] in ("pass", "collide", "offroad", "stuck")
+    assert row["closed_loop_s"] > 3.0

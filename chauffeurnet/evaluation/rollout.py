@@ -24,6 +24,7 @@ from chauffeurnet.planning.controller import ControllerConfig, PurePursuitContro
 from chauffeurnet.planning.plan import Plan, Planner
 from chauffeurnet.scenario_names import SCENARIOS, env_id
 from chauffeurnet.sim.control import action_from, ego_state, take_over
+from chauffeurnet.sim.stock import adopt_stock_env, step_stock
 
 
 @dataclass(frozen=True)
@@ -60,12 +61,15 @@ def run_rollout(
     if scenario in SCENARIOS:  # ours: the event (parked car, leader, light...) after warm-up
         env_config["event_delay_s"] = config.warmup_s
     env_config.update(config.env_config)
+    stock = scenario not in SCENARIOS  # highway-env's own: driven through chauffeurnet.sim.stock
     env = gymnasium.make(env_id(scenario), config=env_config,
                          render_mode="rgb_array" if render else None)
     clock = {"simulation": 0.0, "planning": 0.0, "other": 0.0}
     try:
         t0 = time.perf_counter()
         _, info = env.reset(seed=seed)
+        if stock:
+            adopt_stock_env(env)
         clock["simulation"] += time.perf_counter() - t0
         recorder = Recorder(env)
         episode = recorder.episode
@@ -109,7 +113,10 @@ def run_rollout(
             else:
                 action = None
             t0 = time.perf_counter()
-            _, _, terminated, truncated, info = env.step(action)
+            if stock:
+                terminated, truncated, info = step_stock(env, action, 1, 1 / config.simulation_hz)
+            else:
+                _, _, terminated, truncated, info = env.step(action)
             clock["simulation"] += time.perf_counter() - t0
             tick += 1
             elapsed_s += 1.0 / config.simulation_hz
