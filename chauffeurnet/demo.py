@@ -1,8 +1,8 @@
 """``make demo``: the pipeline at small scale, ending in a Markdown report.
 
 collect expert episodes of every scenario -> pictures of their rasters -> closed-loop
-evaluation of the expert, constant velocity and (when given) a trained checkpoint on the
-paper's three scenarios -> ``report.md``.
+evaluation of the expert, constant velocity and a trained checkpoint (by default the committed
+M2 model) on the paper's three scenarios -> ``report.md``.
 
     python -m chauffeurnet.demo [--out outputs/demo] [--checkpoint PATH] [--episodes 2]
 """
@@ -19,6 +19,9 @@ from chauffeurnet.render import render_episode_frames
 from chauffeurnet.scenario_names import SCENARIOS, file_stem
 
 PAPER_SCENARIOS = ["nudge", "recovery", "slow-car"]
+# The M2 model of experiments/results/training/README.md (model card there).
+COMMITTED_CHECKPOINT = (Path(__file__).resolve().parents[1]
+                        / "experiments/results/training/m2_cpu_best.pt")
 DEMO_SEED = 2000
 
 
@@ -58,11 +61,13 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
 def main() -> None:
     parser = argparse.ArgumentParser(description="chauffeurnet demo pipeline")
     parser.add_argument("--out", type=Path, default=Path("outputs/demo"))
-    parser.add_argument("--checkpoint", type=Path, default=None)
+    parser.add_argument("--checkpoint", type=Path, default=COMMITTED_CHECKPOINT,
+                        help="a ChauffeurNet checkpoint to evaluate too ('none' to skip)")
     parser.add_argument("--episodes", type=int, default=2, help="seeds per scenario")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    report = run_demo(args.out, args.checkpoint, args.episodes, args.workers)
+    checkpoint = None if str(args.checkpoint) == "none" else args.checkpoint
+    report = run_demo(args.out, checkpoint, args.episodes, args.workers)
     print(f"report: {report.resolve()}")
 
 
