@@ -4,6 +4,7 @@ Mask Net), seeing exactly the raster training saw."""
 from __future__ import annotations
 
 import os
+import time
 
 import numpy as np
 import torch
@@ -38,15 +39,20 @@ class ChauffeurNetPlanner:
         self.rasterizer = Rasterizer(self.raster)
         self.last_inputs: np.ndarray | None = None  # [C, H, W] of the latest plan, for videos
         self.last_waypoints_px: np.ndarray | None = None  # [N, 2]
+        self.seconds = {"render": 0.0, "model": 0.0}  # summed over plans, for benchmarks
 
     def reset(self, scenario: str, seed: int) -> None:
         self.last_inputs = self.last_waypoints_px = None
 
     @torch.inference_mode()
     def plan(self, scene: Scene) -> Plan:
+        t0 = time.perf_counter()
         inputs = self.rasterizer.render(scene)  # [C, H, W] uint8
+        t1 = time.perf_counter()
         out = self.model(torch.from_numpy(inputs)[None].to(self.device))
         waypoints_px = out.waypoints_px[0].float().cpu().numpy()  # [N, 2]
+        self.seconds["render"] += t1 - t0
+        self.seconds["model"] += time.perf_counter() - t1
         self.last_inputs, self.last_waypoints_px = inputs, waypoints_px
         return Plan(
             pixel_to_agent_m(self.raster, waypoints_px),
