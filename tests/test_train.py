@@ -120,3 +120,15 @@ def test_bf16_training_runs_and_keeps_fp32_weights(episodes, tmp_path):
     assert final["step"] == 2
     weights = load_checkpoint(tmp_path / "last.pt")["model"]
     assert all(w.dtype in (torch.float32, torch.int64) for w in weights.values())
+
+
+def test_init_from_starts_with_the_given_weights(episodes, tmp_path):
+    run_training(tiny_cfg(episodes, tmp_path / "a", "experiment=m2", "steps=2", "val_every=2"))
+    source = tmp_path / "a" / "last.pt"
+    run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", "steps=1", "val_every=1",
+                          f"init_from={source}", "optim.lr=0.0"))
+    a = load_checkpoint(source)["model"]
+    b = load_checkpoint(tmp_path / "b" / "last.pt")["model"]
+    for name, value in a.items():
+        if value.is_floating_point() and "running" not in name:
+            torch.testing.assert_close(value, b[name], msg=name)

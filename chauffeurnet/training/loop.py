@@ -218,6 +218,12 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         optimizer, _lr_lambda(config["optim"], cfg.steps))
     start_step, best = 0, math.inf
     last_path, best_path = out_dir / "last.pt", out_dir / "best.pt"
+    if cfg.init_from and not (cfg.resume and last_path.exists()):
+        # Fine-tuning: weights only; optimiser, schedule and step start afresh.
+        missing, _ = model.load_state_dict(
+            load_checkpoint(cfg.init_from, device)["model"], strict=False)
+        if missing:
+            raise ValueError(f"init_from={cfg.init_from!r} lacks weights {missing[:5]}")
     if cfg.resume and last_path.exists():
         state = load_checkpoint(last_path, device)
         model.load_state_dict(state["model"])
