@@ -78,7 +78,7 @@ class RoundaboutEnv(ChauffeurEnv):
     def default_config(cls) -> dict:
         config = super().default_config()
         config.update({"ring_limit_mps": 8.0, "link_limit_mps": 10.0, "access_limit_mps": 12.0,
-                       "vehicles_count": 8, "duration_s": 35.0, "show_trajectories": False})
+                       "vehicles_count": 8, "duration_s": 50.0, "show_trajectories": False})
         return config
 
     def _make_road(self) -> SignalRoad:
@@ -131,7 +131,7 @@ class RoundaboutEnv(ChauffeurEnv):
             where = rng.uniform()
             if where < 0.5:
                 road = RING_ROADS[int(rng.integers(len(RING_ROADS)))]
-                index = (*road, int(rng.integers(2)))
+                index = (*road, 1)  # the outer lane: see the lane-change note below
                 speed = self.config["ring_limit_mps"]
             else:
                 entry = ("eer", "ees") if where < 0.7 else ("ner", "nes")
@@ -140,6 +140,10 @@ class RoundaboutEnv(ChauffeurEnv):
                 index = (*entry, 0)
                 speed = self.config["access_limit_mps"] * 0.8
             length_m = self.road.network.get_lane(index).length
+            # Everyone keeps the outer ring lane, from which the exits leave: a car on the
+            # inner lane that heads for an exit cuts across the outer one and can deadlock
+            # with the car beside it (seen in 36 % of the episodes before).
             self._add_traffic(index, float(rng.uniform(0.0, length_m)), speed,
                               destinations[int(rng.integers(len(destinations)))],
-                              target_speed_mps=self.config["access_limit_mps"], min_gap_m=12.0)
+                              target_speed_mps=self.config["access_limit_mps"], min_gap_m=12.0,
+                              lane_change=False)
