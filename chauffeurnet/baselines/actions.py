@@ -53,11 +53,18 @@ def action_to_class(actions: np.ndarray) -> np.ndarray:
         raise ValueError(f"actions must have a last axis of 3 [steering, throttle, brake], "
                          f"got shape {a.shape}")
     steer, throttle, brake = a[..., 0], a[..., 1], a[..., 2]
-    left = steer <= -STEER_THRESHOLD
-    right = steer >= STEER_THRESHOLD
-    braking = brake >= BRAKE_THRESHOLD
-    labels = np.full(a.shape[:-1], COAST, dtype=np.int64)
-    labels[(throttle >= THROTTLE_THRESHOLD) & ~braking] = ACCELERATE
+    return classes_from_keys(steer <= -STEER_THRESHOLD, steer >= STEER_THRESHOLD,
+                             brake >= BRAKE_THRESHOLD, throttle >= THROTTLE_THRESHOLD)
+
+
+def classes_from_keys(
+    left: np.ndarray, right: np.ndarray, braking: np.ndarray, accelerating: np.ndarray
+) -> np.ndarray:
+    """Class labels int64 of pressed keys (bool arrays, broadcast together): brake wins over
+    throttle, steering wins over throttle, as in ``action_to_class``."""
+    left, right, braking, accelerating = np.broadcast_arrays(left, right, braking, accelerating)
+    labels = np.full(left.shape, COAST, dtype=np.int64)
+    labels[accelerating & ~braking] = ACCELERATE
     labels[braking] = BRAKE
     labels[left] = LEFT
     labels[left & braking] = LEFT_BRAKE

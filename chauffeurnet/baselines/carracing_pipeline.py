@@ -22,8 +22,8 @@ from chauffeurnet.baselines.dataset import balance_classes, split_in_time
 from chauffeurnet.baselines.demo_file import load_demonstrations, save_demonstrations
 from chauffeurnet.baselines.preprocess import preprocess_frames
 from chauffeurnet.baselines.trainer import (
-    EpochStats,
     load_checkpoint,
+    print_epoch,
     save_checkpoint,
     train_classifier,
 )
@@ -85,11 +85,7 @@ def train_from_file(data_path: str | Path, checkpoint_path: str | Path, *, accel
               + ", ".join(f"{n} {c}" for n, c in zip(CLASS_NAMES, counts, strict=True)))
         print(f"after balancing: {len(yt)} train, {len(yv)} validation samples", flush=True)
 
-    def log(s: EpochStats) -> None:
-        if progress:
-            print(f"epoch {s.epoch:3d} train loss {s.train_loss:.4f} val loss {s.val_loss:.4f} "
-                  f"val acc {s.val_accuracy:.3f} ({s.wall_s:.1f} s)", flush=True)
-
+    log = print_epoch if progress else None
     result = train_classifier(xt, yt, xv, yv, epochs, batch_size, seed, log)
     meta = {
         "data": str(data_path),

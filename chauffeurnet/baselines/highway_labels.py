@@ -23,13 +23,13 @@ import numpy as np
 from chauffeurnet.baselines.actions import (
     ACCELERATE,
     BRAKE,
-    COAST,
     LEFT,
     LEFT_BRAKE,
     NUM_CLASSES,
     PLAY_BRAKE_POWER,
     RIGHT,
     RIGHT_BRAKE,
+    classes_from_keys,
 )
 
 # Below this distance per frame the heading change says nothing about steering (standing car).
@@ -81,17 +81,10 @@ def classify(steering_rad: np.ndarray, acceleration_mps2: np.ndarray,
     """
     steer = np.asarray(steering_rad)
     accel = np.asarray(acceleration_mps2)
-    left = steer >= config.steer_threshold_rad
-    right = steer <= -config.steer_threshold_rad
-    braking = accel <= -config.brake_threshold_mps2
-    labels = np.full(np.broadcast_shapes(steer.shape, accel.shape), COAST, dtype=np.int64)
-    labels[accel >= config.accelerate_threshold_mps2] = ACCELERATE
-    labels[braking] = BRAKE
-    labels[left] = LEFT
-    labels[left & braking] = LEFT_BRAKE
-    labels[right] = RIGHT
-    labels[right & braking] = RIGHT_BRAKE
-    return labels
+    return classes_from_keys(steer >= config.steer_threshold_rad,
+                             steer <= -config.steer_threshold_rad,
+                             accel <= -config.brake_threshold_mps2,
+                             accel >= config.accelerate_threshold_mps2)
 
 
 def motion_labels(ego: np.ndarray, dt_s: float, config: LabelConfig) -> np.ndarray:

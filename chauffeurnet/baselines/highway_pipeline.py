@@ -13,7 +13,7 @@ from chauffeurnet.baselines.actions import CLASS_NAMES, NUM_CLASSES
 from chauffeurnet.baselines.dataset import balance_classes, split_in_time
 from chauffeurnet.baselines.highway_frames import episode_frames, make_rasterizer, network_input
 from chauffeurnet.baselines.highway_labels import LabelConfig, motion_labels
-from chauffeurnet.baselines.trainer import EpochStats, save_checkpoint, train_classifier
+from chauffeurnet.baselines.trainer import print_epoch, save_checkpoint, train_classifier
 from chauffeurnet.data.episode import Episode
 
 CHECKPOINT_KIND = "bc-highway"
@@ -74,11 +74,7 @@ def train_from_episodes(episode_dir: str | Path, checkpoint_path: str | Path, *,
               + ", ".join(f"{n} {c}" for n, c in zip(CLASS_NAMES, counts, strict=True)))
         print(f"after balancing: {len(train_idx)} train, {len(val_idx)} validation", flush=True)
 
-    def log(s: EpochStats) -> None:
-        if progress:
-            print(f"epoch {s.epoch:3d} train loss {s.train_loss:.4f} val loss {s.val_loss:.4f} "
-                  f"val acc {s.val_accuracy:.3f} ({s.wall_s:.1f} s)", flush=True)
-
+    log = print_epoch if progress else None
     result = train_classifier(x[idx[train_idx]], y[idx[train_idx]], x[idx[val_idx]],
                               y[idx[val_idx]], epochs, batch_size, seed, log)
     meta = {

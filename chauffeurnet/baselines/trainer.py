@@ -33,6 +33,12 @@ class TrainResult:
     history: list[EpochStats] = field(default_factory=list)
 
 
+def print_epoch(s: EpochStats) -> None:
+    """The one-line progress report of an epoch (a ``log`` for ``train_classifier``)."""
+    print(f"epoch {s.epoch:3d} train loss {s.train_loss:.4f} val loss {s.val_loss:.4f} "
+          f"val acc {s.val_accuracy:.3f} ({s.wall_s:.1f} s)", flush=True)
+
+
 def _check(frames: np.ndarray, labels: np.ndarray, name: str) -> None:
     if frames.ndim != 4 or frames.shape[1:] != (1, 84, 84):
         raise ValueError(f"{name} frames must be [N, 1, 84, 84], got {frames.shape}")
