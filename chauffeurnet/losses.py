@@ -128,9 +128,14 @@ def box_loss(
     valid: torch.Tensor,  # [B, N]
 ) -> torch.Tensor:
     """Per-pixel binary cross-entropy of B_k against the future ego box, mean over pixels."""
-    bce = F.binary_cross_entropy_with_logits(
-        box_logits.float(), ego_boxes.float(), reduction="none"
-    )
+    return _per_step_bce(box_logits, ego_boxes, valid)
+
+
+def _per_step_bce(
+    logits: torch.Tensor, target: torch.Tensor, valid: torch.Tensor  # [B, N, h, w] x2, [B, N]
+) -> torch.Tensor:
+    """Per-pixel BCE, mean over pixels, summed over the valid steps: [B]."""
+    bce = F.binary_cross_entropy_with_logits(logits.float(), target.float(), reduction="none")
     return _sum_valid(bce.mean(dim=(2, 3)), valid)
 
 
@@ -183,10 +188,7 @@ def perception_loss(
     valid: torch.Tensor,  # [B, N]
 ) -> torch.Tensor:
     """Per-pixel BCE of Obj_k against the other agents' future boxes, mean over pixels."""
-    bce = F.binary_cross_entropy_with_logits(
-        perception_logits.float(), object_boxes.float(), reduction="none"
-    )
-    return _sum_valid(bce.mean(dim=(2, 3)), valid)
+    return _per_step_bce(perception_logits, object_boxes, valid)
 
 
 def loss_terms(outputs: ChauffeurNetOutput, targets: Targets) -> dict[str, torch.Tensor]:

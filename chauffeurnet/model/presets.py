@@ -13,27 +13,19 @@ from __future__ import annotations
 
 from typing import Any
 
+# The paper and cpu presets share every width: only the input size and the stride differ.
+_FULL_WIDTHS: dict[str, Any] = dict(
+    feature_widths=(32, 48, 64, 96),
+    feature_blocks=1,
+    feature_channels=32,
+    agent_width=16,
+    perception_width=8,
+    road_mask_width=16,
+)
+
 _PRESETS: dict[str, dict[str, Any]] = {
-    "paper": dict(
-        image_size_px=(400, 400),
-        stride=8,
-        feature_widths=(32, 48, 64, 96),
-        feature_blocks=1,
-        feature_channels=32,
-        agent_width=16,
-        perception_width=8,
-        road_mask_width=16,
-    ),
-    "cpu": dict(
-        image_size_px=(200, 200),
-        stride=4,
-        feature_widths=(32, 48, 64, 96),
-        feature_blocks=1,
-        feature_channels=32,
-        agent_width=16,
-        perception_width=8,
-        road_mask_width=16,
-    ),
+    "paper": dict(image_size_px=(400, 400), stride=8, **_FULL_WIDTHS),
+    "cpu": dict(image_size_px=(200, 200), stride=4, **_FULL_WIDTHS),
     # tests: 64 x 64 px -> 16 x 16 heatmap, a few thousand parameters
     "tiny": dict(
         image_size_px=(64, 64),
