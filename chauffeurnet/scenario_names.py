@@ -31,6 +31,11 @@ def env_id(name: str) -> str:
     raise ValueError(f"unknown scenario '{name}'; known: {known}")
 
 
+def is_ours(name: str) -> bool:
+    """Whether a scenario name or id is one of ``chauffeurnet.sim``'s (not highway-env's own)."""
+    return env_id(name).startswith("chauffeurnet/")
+
+
 def file_stem(name: str, seed: int) -> str:
     """A file-system-safe stem for one episode of a scenario."""
     return f"{name.replace('/', '_')}_{seed:06d}"

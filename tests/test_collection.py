@@ -58,3 +58,12 @@ def test_corrupt_episode_is_collected_again(tmp_path, fake_expert):
     (tmp_path / "nudge_001001.npz").write_bytes(b"garbage")
     collect(jobs, tmp_path, workers=1, progress=False)
     assert fake_expert[-1] == ("nudge", 1001) and len(fake_expert) == 3
+
+
+def test_scenario_names_and_ids_are_told_apart_from_stock_envs():
+    from chauffeurnet.scenario_names import env_id, is_ours
+
+    assert env_id("nudge") == "chauffeurnet/nudge-v0"
+    assert env_id("stock/highway-v0") == "highway-v0"
+    assert is_ours("nudge") and is_ours("chauffeurnet/nudge-v0")
+    assert not is_ours("stock/highway-v0") and not is_ours("highway-v0")

@@ -22,7 +22,7 @@ from chauffeurnet.data.recorder import Recorder
 from chauffeurnet.evaluation.outcomes import Trace
 from chauffeurnet.planning.controller import ControllerConfig, PurePursuitController
 from chauffeurnet.planning.plan import Plan, Planner
-from chauffeurnet.scenario_names import SCENARIOS, env_id
+from chauffeurnet.scenario_names import env_id, is_ours
 from chauffeurnet.sim.control import action_from, ego_state, take_over
 from chauffeurnet.sim.stock import adopt_stock_env, step_stock
 
@@ -58,10 +58,10 @@ def run_rollout(
     ticks_per_frame = round(config.simulation_hz * config.plan_dt_s)
     env_config = {"ego": "expert", "simulation_frequency": config.simulation_hz,
                   "policy_frequency": config.simulation_hz}
-    if scenario in SCENARIOS:  # ours: the event (parked car, leader, light...) after warm-up
+    stock = not is_ours(scenario)  # highway-env's own: driven through chauffeurnet.sim.stock
+    if not stock:  # ours: the event (parked car, leader, light...) after the warm-up
         env_config["event_delay_s"] = config.warmup_s
     env_config.update(config.env_config)
-    stock = scenario not in SCENARIOS  # highway-env's own: driven through chauffeurnet.sim.stock
     env = gymnasium.make(env_id(scenario), config=env_config,
                          render_mode="rgb_array" if render else None)
     clock = {"simulation": 0.0, "planning": 0.0, "other": 0.0}
