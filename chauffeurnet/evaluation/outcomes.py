@@ -74,9 +74,10 @@ class Trace:
 
 def standing_with_free_way_s(trace: Trace) -> float:
     """The longest run of frames (in seconds) standing still with nothing in the way."""
+    stops = _signalled_stops(trace.the_map)
     longest = run = 0
     for i in range(len(trace.times_s)):
-        if trace.ego[i, 3] < STANDING_SPEED_MPS and _way_is_free(trace, i):
+        if trace.ego[i, 3] < STANDING_SPEED_MPS and _way_is_free(trace, i, stops):
             run += 1
             longest = max(longest, run)
         else:
@@ -84,7 +85,22 @@ def standing_with_free_way_s(trace: Trace) -> float:
     return longest * trace.dt_s
 
 
-def _way_is_free(trace: Trace, i: int) -> bool:
+def _signalled_stops(the_map: MapData) -> list[tuple[np.ndarray, int]]:
+    """(centre [2] world, light index) of each stop line on a map lane that a light controls;
+    the map does not move, so this is computed once per trace, not per frame."""
+    lane_ids = {lane.lane_id for lane in the_map.lanes}
+    stops = []
+    for stop in the_map.stop_lines:
+        if stop.lane_id not in lane_ids:
+            continue
+        light = next((k for k, light in enumerate(the_map.lights)
+                      if stop.lane_id in light.controlled_lane_ids), None)
+        if light is not None:
+            stops.append((stop.points_m.mean(0), light))
+    return stops
+
+
+def _way_is_free(trace: Trace, i: int, stops: list[tuple[np.ndarray, int]]) -> bool:
     x, y, heading = trace.ego[i, :3]
     c, s = np.cos(heading), np.sin(heading)
     valid = trace.agents_valid[i]
@@ -94,24 +110,15 @@ def _way_is_free(trace: Trace, i: int) -> bool:
         side = -s * rel[:, 0] + c * rel[:, 1]
         if np.any((ahead > 0) & (ahead < FREE_AHEAD_M) & (np.abs(side) < CORRIDOR_HALF_WIDTH_M)):
             return False
-    lanes = {lane.lane_id: lane for lane in trace.the_map.lanes}
-    for stop in trace.the_map.stop_lines:
-        state = _lane_light(trace, i, stop.lane_id)
-        if state not in (LightState.RED, LightState.YELLOW) or stop.lane_id not in lanes:
+    for centre, light in stops:
+        if trace.light_states[i, light] not in (LightState.RED, LightState.YELLOW):
             continue
-        rel = stop.points_m.mean(0) - [x, y]
+        rel = centre - [x, y]
         ahead = c * rel[0] + s * rel[1]
         side = -s * rel[0] + c * rel[1]
         if 0 < ahead < LIGHT_AHEAD_M and abs(side) < CORRIDOR_HALF_WIDTH_M:
             return False
     return True
-
-
-def _lane_light(trace: Trace, i: int, lane_id: str) -> int:
-    for k, light in enumerate(trace.the_map.lights):
-        if lane_id in light.controlled_lane_ids:
-            return int(trace.light_states[i, k])
-    return int(LightState.UNKNOWN)
 
 
 def passed_parked_car(trace: Trace) -> bool:
