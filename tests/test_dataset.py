@@ -69,3 +69,12 @@ def test_split_is_by_episode_and_reproducible(files):
     assert len(val) == 3 and len(train) == 9
     with pytest.raises(ValueError, match="val_fraction"):
         split_episodes(files, 1.0, 0)
+
+
+def test_with_sample_shares_the_samples_and_changes_only_augmentation(files):
+    clean = EpisodeDataset(files, tiny_raster(), SampleConfig(past_dropout_prob=0.0))
+    perturbed = clean.with_sample(SampleConfig(perturb_prob=1.0, past_dropout_prob=0.0))
+    np.testing.assert_array_equal(clean.index, perturbed.index)
+    assert bool(perturbed[3]["perturbed"]) and not bool(clean[3]["perturbed"])
+    with pytest.raises(ValueError, match="stationary"):
+        clean.with_sample(SampleConfig(stationary_keep_fraction=0.5))

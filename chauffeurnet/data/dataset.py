@@ -7,6 +7,7 @@ what it would have seen.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import os
 from dataclasses import dataclass, field
@@ -87,6 +88,17 @@ class EpisodeDataset(Dataset):
                     continue
                 index.append((e, i))
         self.index = np.array(index, np.int64).reshape(-1, 2)  # [S, 2] (episode, frame)
+
+    def with_sample(self, sample: SampleConfig) -> EpisodeDataset:
+        """The same samples, sharing the loaded episodes, augmented as ``sample`` says. Its
+        stationary-filter fields must be this dataset's: they chose the samples."""
+        chosen = (self.sample.stationary_speed_mps, self.sample.stationary_keep_fraction)
+        if (sample.stationary_speed_mps, sample.stationary_keep_fraction) != chosen:
+            raise ValueError("with_sample cannot change the stationary filter: build a new "
+                             "EpisodeDataset")
+        other = copy.copy(self)
+        other.sample, other._rasterizer = sample, None
+        return other
 
     def _episode(self, e: int) -> Episode:
         if e not in self._episodes:

@@ -206,11 +206,9 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     train_set = EpisodeDataset(train_files, raster, sample_config(config["data"]), cfg.seed)
     clean = sample_config(config["data"], perturb_prob=0.0, past_dropout_prob=0.0,
                           rotation_max_deg=0.0)
-    val_sets = {
-        "val_clean": EpisodeDataset(val_files, raster, clean, cfg.seed + 1),
-        "val_perturbed": EpisodeDataset(val_files, raster, replace(clean, perturb_prob=1.0),
-                                        cfg.seed + 1),
-    }
+    val_clean = EpisodeDataset(val_files, raster, clean, cfg.seed + 1)
+    val_sets = {"val_clean": val_clean,
+                "val_perturbed": val_clean.with_sample(replace(clean, perturb_prob=1.0))}
 
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.optim.lr,
                                   weight_decay=cfg.optim.weight_decay)

@@ -38,9 +38,10 @@ def open_loop_metrics(checkpoint: str | Path, data_dir: str | Path | None = None
     _, val_files = split_episodes(files, config["data"]["val_fraction"], config["seed"])
     clean = sample_config(config["data"], perturb_prob=0.0, past_dropout_prob=0.0,
                           rotation_max_deg=0.0)
+    clean_set = EpisodeDataset(val_files, raster, clean, config["seed"] + 1)
     out = {}
     for name, sample in (("clean", clean), ("perturbed", replace(clean, perturb_prob=1.0))):
-        dataset = EpisodeDataset(val_files, raster, sample, config["seed"] + 1)
+        dataset = clean_set.with_sample(sample)
         loader = DataLoader(dataset, batch_size=batch_size, num_workers=1)
         out[name] = validate(model, loader, raster, torch.device("cpu"), max_batches=10**9)
         out[name]["samples"] = len(dataset)
