@@ -80,9 +80,14 @@ class RasterConfig:
         return cls((200, 200), 0.4, (100, 160), target_stride=2)
 
     @classmethod
+    def tiny(cls) -> RasterConfig:
+        """The same field of view at 64 x 64 px (1.25 m/px), for tests."""
+        return cls((64, 64), 1.25, (32, 51))
+
+    @classmethod
     def preset(cls, name: str) -> RasterConfig:
-        """A preset by name: "paper" or "cpu"."""
-        presets = {"paper": cls.paper, "cpu": cls.cpu}
+        """A preset by name: "paper", "cpu" or "tiny"."""
+        presets = {"paper": cls.paper, "cpu": cls.cpu, "tiny": cls.tiny}
         if name not in presets:
             raise ValueError(f"unknown raster preset {name!r}; choose one of {sorted(presets)}")
         return presets[name]()

@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig, split_episodes
-from chauffeurnet.training.loop import tiny_raster
+from rasterizer.frame import RasterConfig
 from tests.helpers import driving_episode
 
 
@@ -19,7 +19,7 @@ def files(tmp_path_factory):
 
 
 def test_samples_have_a_full_future_and_the_contract_shapes(files):
-    raster = tiny_raster()
+    raster = RasterConfig.tiny()
     ds = EpisodeDataset(files, raster, SampleConfig(past_dropout_prob=0.0))
     assert len(ds) == 3 * (40 - 10)  # every frame with 10 future steps, none standing
     sample = ds[0]
@@ -30,8 +30,8 @@ def test_samples_have_a_full_future_and_the_contract_shapes(files):
 
 def test_same_key_same_sample_other_epoch_other_augmentation(files):
     cfg = SampleConfig(perturb_prob=0.5, rotation_max_deg=25.0)
-    a = EpisodeDataset(files, tiny_raster(), cfg, seed=3)
-    b = EpisodeDataset(files, tiny_raster(), cfg, seed=3)
+    a = EpisodeDataset(files, RasterConfig.tiny(), cfg, seed=3)
+    b = EpisodeDataset(files, RasterConfig.tiny(), cfg, seed=3)
     for key in (0, 17, 45):
         torch.testing.assert_close(a[key]["inputs"], b[key]["inputs"])
     n = len(a)
@@ -40,7 +40,7 @@ def test_same_key_same_sample_other_epoch_other_augmentation(files):
 
 def test_past_motion_dropout_and_perturbation_rates(files):
     cfg = SampleConfig(perturb_prob=0.5, past_dropout_prob=0.5, rotation_max_deg=0.0)
-    ds = EpisodeDataset(files, tiny_raster(), cfg, seed=0)
+    ds = EpisodeDataset(files, RasterConfig.tiny(), cfg, seed=0)
     poses = ds.rasterizer.channel_index("past_poses")
     dropped, perturbed = [], []
     for key in range(len(ds)):
@@ -58,8 +58,9 @@ def test_standing_frames_are_thinned(tmp_path):
     episode._ego[:40, 3] = 0.0
     episode._ego[:40, 0] = 5.0  # parked for the whole log
     path = episode.save(tmp_path / "standing.npz")
-    kept = EpisodeDataset([path], tiny_raster(), SampleConfig(stationary_keep_fraction=0.1))
-    everything = EpisodeDataset([path], tiny_raster(), SampleConfig(stationary_keep_fraction=1))
+    raster = RasterConfig.tiny()
+    kept = EpisodeDataset([path], raster, SampleConfig(stationary_keep_fraction=0.1))
+    everything = EpisodeDataset([path], raster, SampleConfig(stationary_keep_fraction=1))
     assert len(everything) == 30 and len(kept) < 10
 
 
@@ -72,7 +73,7 @@ def test_split_is_by_episode_and_reproducible(files):
 
 
 def test_with_sample_shares_the_samples_and_changes_only_augmentation(files):
-    clean = EpisodeDataset(files, tiny_raster(), SampleConfig(past_dropout_prob=0.0))
+    clean = EpisodeDataset(files, RasterConfig.tiny(), SampleConfig(past_dropout_prob=0.0))
     perturbed = clean.with_sample(SampleConfig(perturb_prob=1.0, past_dropout_prob=0.0))
     np.testing.assert_array_equal(clean.index, perturbed.index)
     assert bool(perturbed[3]["perturbed"]) and not bool(clean[3]["perturbed"])

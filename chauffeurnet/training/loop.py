@@ -63,7 +63,7 @@ def build_model(model_cfg: dict[str, Any], training_heads: bool = True) -> Chauf
 def raster_for(raster_cfg: dict[str, Any], model: ChauffeurNet) -> RasterConfig:
     """The raster preset with its target stride taken from the model (one source of truth)."""
     name = raster_cfg["preset"]
-    raster = tiny_raster() if name == "tiny" else RasterConfig.preset(name)
+    raster = RasterConfig.preset(name)
     raster = replace(raster, target_stride=model.stride)
     if (raster.height_px, raster.width_px) != tuple(model.image_size_px):
         raise ValueError(
@@ -71,11 +71,6 @@ def raster_for(raster_cfg: dict[str, Any], model: ChauffeurNet) -> RasterConfig:
             f"{model.image_size_px}: choose matching raster= and model= presets"
         )
     return raster
-
-
-def tiny_raster() -> RasterConfig:
-    """64 x 64 px at 1.25 m/px: the paper's 80 m field of view, for tests."""
-    return RasterConfig((64, 64), 1.25, (32, 51))
 
 
 def sample_config(data_cfg: dict[str, Any], **changes: Any) -> SampleConfig:
