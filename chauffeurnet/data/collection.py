@@ -8,11 +8,10 @@ possible) is collected again. The manifest is rewritten atomically after every e
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import os
 import tempfile
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -21,6 +20,7 @@ import numpy as np
 from tqdm import tqdm
 
 from chauffeurnet.data.episode import Episode, EpisodeFormatError
+from chauffeurnet.parallel import map_unordered
 from chauffeurnet.scenario_names import env_id, file_stem
 
 MANIFEST_NAME = "manifest.json"
@@ -157,22 +157,12 @@ def collect(
             done[path.name] = asdict(_stats(path, existing, None))
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="collect", unit="ep",
                disable=not progress)
-    for stats in _run(todo, str(out), workers):
+    for stats in map_unordered(_collect_one, [(job, str(out)) for job in todo], workers):
         done[stats.file] = asdict(stats)
         _write_manifest(out, done, jobs)
         bar.update(1)
     bar.close()
     return _write_manifest(out, done, jobs)
-
-
-def _run(todo: list[EpisodeJob], out_dir: str, workers: int) -> Iterator[EpisodeStats]:
-    args = [(job, out_dir) for job in todo]
-    if workers <= 1 or len(todo) <= 1:
-        yield from map(_collect_one, args)
-        return
-    # spawn: workers start clean (no inherited highway-env class patches, no torch threads).
-    with mp.get_context("spawn").Pool(workers) as pool:
-        yield from pool.imap_unordered(_collect_one, args)
 
 
 def _read_manifest(out: Path) -> dict[str, Any]:

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import csv
 import math
-import multiprocessing as mp
 import os
 import traceback
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,6 +18,7 @@ from chauffeurnet.evaluation.outcomes import labels_of, outcome
 from chauffeurnet.evaluation.planners import EXPERT, make_planner
 from chauffeurnet.evaluation.rollout import Rollout, RolloutConfig, run_rollout
 from chauffeurnet.evaluation.video import raster_panel, side_by_side, write_gif
+from chauffeurnet.parallel import map_unordered
 from chauffeurnet.scenario_names import env_id, file_stem
 
 ROW_KEYS = ("scenario", "seed", "outcome")
@@ -97,14 +96,6 @@ def _write_video(path: str, rollout: Rollout, planner) -> None:
     write_gif(path, frames, fps=1.0 / episode.dt_s)
 
 
-def _run(jobs: list[SuiteJob], workers: int) -> Iterator[dict[str, Any]]:
-    if workers <= 1 or len(jobs) <= 1:
-        yield from map(run_job, jobs)
-        return
-    with mp.get_context("spawn").Pool(workers) as pool:
-        yield from pool.imap_unordered(run_job, jobs)
-
-
 def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per scenario: episodes, percent of each outcome label, mean score and completion."""
     out = []
@@ -174,8 +165,8 @@ def evaluate(
             jobs.append(SuiteJob(name, seed, planner, rollout, video, compare_to_expert, device))
     rows: list[dict[str, Any]] = []
     order = {(j.scenario, j.seed): n for n, j in enumerate(jobs)}
-    for row in tqdm(_run(jobs, workers), total=len(jobs), desc="evaluate", unit="ep",
-                    disable=not progress):
+    results = map_unordered(run_job, jobs, workers)
+    for row in tqdm(results, total=len(jobs), desc="evaluate", unit="ep", disable=not progress):
         rows.append(row)
         rows.sort(key=lambda r: order[(r["scenario"], r["seed"])])
         _write_csv(out / "episodes.csv", rows)
