@@ -1,0 +1,107 @@
+"""Where a study keeps what, and which files stand for each model (the study's own or given).
+
+    STUDY/study.json                     the record (record.py)
+    STUDY/data/                          collected expert episodes (manifest.json)
+    STUDY/runs/m0 .. m4/                 training runs: metrics.csv, best.pt, last.pt
+    STUDY/multirun/                      Hydra's sweep folder (configs and logs per job)
+    STUDY/open_loop/m0.json ..           open-loop metrics (the Figure 8 data)
+    STUDY/closed_loop/m0/paper, /rest    closed-loop suites: the paper's three scenarios, the rest
+    STUDY/closed_loop/expert, ...        the reference planners, when the study evaluates them
+    STUDY/report/                        report.md and its tables and figures
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from experiments.paper_ablation.record import REPO
+
+SUITE_PARTS = ("paper", "rest")
+# Closed-loop rows of the reference planners committed with the repository
+# (experiments/results/suite/README.md says how each was made).
+COMMITTED_REFERENCES = {
+    "expert": REPO / "experiments/results/suite/expert",
+    "constant velocity": REPO / "experiments/results/suite/constant_velocity",
+    "BC clone": REPO / "experiments/results/baseline_highway",
+}
+# The planner spec of each reference the study can evaluate itself (the BC clone needs its
+# own training pipeline: chauffeurnet/baselines).
+REFERENCE_PLANNERS = {"expert": "expert", "constant velocity": "constant-velocity"}
+
+
+@dataclass(frozen=True)
+class StudyLayout:
+    root: Path
+
+    @property
+    def record(self) -> Path:
+        return self.root / "study.json"
+
+    @property
+    def data(self) -> Path:
+        return self.root / "data"
+
+    @property
+    def runs(self) -> Path:
+        return self.root / "runs"
+
+    @property
+    def multirun(self) -> Path:
+        return self.root / "multirun"
+
+    @property
+    def report(self) -> Path:
+        return self.root / "report"
+
+    def logs(self, stage: str) -> Path:
+        return self.root / "logs" / stage
+
+    def run_dir(self, model: str) -> Path:
+        return self.runs / model
+
+    def open_loop(self, model: str) -> Path:
+        return self.root / "open_loop" / f"{model}.json"
+
+    def closed_loop(self, planner: str, part: str | None = None) -> Path:
+        folder = self.root / "closed_loop" / planner.replace(" ", "-")
+        return folder / part if part else folder
+
+
+@dataclass
+class ModelSources:
+    """The files standing for one model; ``given`` marks the parts supplied by hand, which
+    the study neither trains, evaluates nor overwrites."""
+
+    checkpoint: Path
+    metrics_csv: Path | None
+    open_loop_json: Path
+    closed_loop_dirs: list[Path]
+    given: set[str] = field(default_factory=set)  # of "run", "open_loop", "closed_loop"
+
+
+def checkpoint_and_metrics(path: Path) -> tuple[Path, Path | None]:
+    """A run folder (its best.pt and metrics.csv) or a checkpoint file (and a metrics.csv
+    beside it, if there is one)."""
+    if path.is_dir():
+        return path / "best.pt", path / "metrics.csv"
+    metrics = path.parent / "metrics.csv"
+    return path, metrics if metrics.exists() else None
+
+
+def model_sources(layout: StudyLayout, model: str, run: Path | None = None,
+                  open_loop: Path | None = None,
+                  closed_loop: list[Path] | None = None) -> ModelSources:
+    """The study's own files for ``model``, with any of them replaced by given ones."""
+    run_dir = layout.run_dir(model)
+    checkpoint, metrics = (checkpoint_and_metrics(run) if run
+                           else (run_dir / "best.pt", run_dir / "metrics.csv"))
+    given = {name for name, value in (("run", run), ("open_loop", open_loop),
+                                      ("closed_loop", closed_loop)) if value}
+    return ModelSources(
+        checkpoint=checkpoint,
+        metrics_csv=metrics,
+        open_loop_json=open_loop or layout.open_loop(model),
+        closed_loop_dirs=list(closed_loop or [layout.closed_loop(model, p) for p in SUITE_PARTS]),
+        given=given,
+    )

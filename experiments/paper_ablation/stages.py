@@ -1,0 +1,156 @@
+"""Each stage of a study: the options it takes, whether its outputs are already there, and the
+command that makes them. Pure functions of the file system and the options, so a resumed
+study (and the tests) can tell what is left without running anything.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shlex
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from chauffeurnet.scenario_names import SCENARIOS
+from chauffeurnet.training.checkpoint import load_checkpoint
+from experiments.paper_ablation.layout import StudyLayout
+from experiments.paper_ablation.paper import EPISODES_PER_SCENARIO, MODELS, PAPER_SCENARIOS
+
+REST_SCENARIOS = tuple(s for s in SCENARIOS if s not in PAPER_SCENARIOS)
+# The fastest training setting on the 2-core CPU (README, Train): threads that spin while
+# waiting would steal the data-loader worker's core.
+TRAIN_ENV = {"OMP_WAIT_POLICY": "PASSIVE"}
+
+
+@dataclass(frozen=True)
+class StudyOptions:
+    """Everything a study's commands depend on; the defaults are the CPU preset study."""
+
+    root: Path
+    models: tuple[str, ...] = MODELS
+    data_dir: Path | None = None  # None: the study's own data/ folder
+    episodes: int = 160  # expert episodes to collect (about 17.6 k frames, 8 MB)
+    collect_workers: int = 2
+    steps: int = 4000
+    val_every: int = 500
+    val_batches: int = 20
+    batch_size: int = 16
+    threads: int = 1  # torch threads per training job
+    precision: str = "bf16"
+    train_jobs: int = 1  # training runs in parallel (Hydra's joblib launcher when > 1)
+    data_workers: int = 1  # DataLoader workers per training job
+    device: str = "cpu"  # of training: cpu | cuda | cuda:N | auto
+    seed: int = 0
+    train_args: tuple[str, ...] = ()  # further Hydra overrides of every training run
+    eval_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each of the paper's scenarios
+    rest_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each other scenario
+    eval_workers: int = 2
+    eval_device: str = "cpu"  # of the closed-loop planner: cpu | cuda | cuda:N
+    videos: int = 1  # GIFs of the first seeds of each scenario
+    evaluate_references: bool = False  # also roll out the expert and constant velocity
+
+    @property
+    def layout(self) -> StudyLayout:
+        return StudyLayout(self.root)
+
+    @property
+    def data(self) -> Path:
+        return self.data_dir or self.layout.data
+
+
+def shell_line(command: list[str], env: dict[str, str] | None = None) -> str:
+    """The command as one copy-pastable shell line, with its environment variables first."""
+    prefix = [f"{k}={shlex.quote(v)}" for k, v in (env or {}).items()]
+    return " ".join([*prefix, shlex.join(command)])
+
+
+# --- collect ---------------------------------------------------------------------------------
+
+def collect_done(data_dir: Path, episodes: int) -> bool:
+    """A manifest with nothing missing and at least ``episodes`` episodes (a bigger collection
+    made by hand is accepted as it is)."""
+    path = data_dir / "manifest.json"
+    if not path.exists():
+        return False
+    try:
+        manifest = json.loads(path.read_text())
+    except json.JSONDecodeError:
+        return False
+    return not manifest.get("missing") and manifest.get("episodes_total", 0) >= episodes
+
+
+def collect_command(opts: StudyOptions) -> list[str]:
+    return [sys.executable, "-m", "chauffeurnet.collect", f"episodes={opts.episodes}",
+            f"workers={opts.collect_workers}", f"out_dir={opts.data}",
+            f"hydra.run.dir={opts.layout.logs('collect')}"]
+
+
+# --- train -----------------------------------------------------------------------------------
+
+def training_done(run_dir: Path, steps: int) -> bool:
+    """best.pt exists and last.pt has reached ``steps`` (a shorter run is resumed, not redone)."""
+    last = run_dir / "last.pt"
+    if not (last.exists() and (run_dir / "best.pt").exists()):
+        return False
+    try:
+        return int(load_checkpoint(last)["step"]) >= steps
+    except ValueError:  # damaged: training with resume=true will say so
+        return False
+
+
+def train_command(opts: StudyOptions, models: list[str]) -> list[str]:
+    """One Hydra multirun over ``models``; resume=true continues any run from its last.pt."""
+    command = [sys.executable, "-m", "chauffeurnet.train", "-m", f"experiment={','.join(models)}",
+               # Hydra fills in each job's experiment_name: one run folder per model.
+               f"out_dir={opts.layout.runs}/${{experiment_name}}", "resume=true",
+               f"data.dir={opts.data}", f"steps={opts.steps}", f"val_every={opts.val_every}",
+               f"val_batches={opts.val_batches}", f"batch_size={opts.batch_size}",
+               f"threads={opts.threads}", f"precision={opts.precision}",
+               f"data.workers={opts.data_workers}", f"device={opts.device}", f"seed={opts.seed}",
+               f"hydra.sweep.dir={opts.layout.multirun}"]
+    if opts.train_jobs > 1:
+        command += ["hydra/launcher=local", f"hydra.launcher.n_jobs={opts.train_jobs}"]
+    return [*command, *opts.train_args]
+
+
+# --- open loop -------------------------------------------------------------------------------
+
+def open_loop_done(path: Path) -> bool:
+    try:
+        metrics = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return False
+    return {"clean", "perturbed"} <= set(metrics)
+
+
+def open_loop_equivalent_command(checkpoint: Path, data_dir: Path | None, out_json: Path
+                                 ) -> list[str]:
+    """The command line that computes what the study computes in process."""
+    data = ["--data", str(data_dir)] if data_dir else []
+    return [sys.executable, "-m", "chauffeurnet.training.open_loop", str(checkpoint), *data,
+            "--out", str(out_json.with_suffix(""))]
+
+
+# --- closed loop -----------------------------------------------------------------------------
+
+def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int) -> bool:
+    """summary.csv (written last, so only by a finished evaluation) lists every scenario
+    with ``episodes`` episodes."""
+    try:
+        with (out_dir / "summary.csv").open() as f:
+            counts = {r["scenario"]: int(r["episodes"]) for r in csv.DictReader(f)}
+    except (OSError, KeyError, ValueError):
+        return False
+    return all(counts.get(s) == episodes for s in scenarios)
+
+
+def evaluate_command(opts: StudyOptions, planner: str, scenarios: tuple[str, ...],
+                     episodes: int, out_dir: Path) -> list[str]:
+    # Against the expert on the same seed: progress relative to it enters the score.
+    compare = planner != "expert"
+    return [sys.executable, "-m", "chauffeurnet.evaluate", f"planner={planner}",
+            f"scenarios=[{','.join(scenarios)}]", f"episodes={episodes}", "seed_offset=0",
+            f"workers={opts.eval_workers}", f"videos={opts.videos}",
+            f"compare_to_expert={str(compare).lower()}", f"device={opts.eval_device}",
+            f"out_dir={out_dir}"]

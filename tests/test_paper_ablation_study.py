@@ -1,0 +1,243 @@
+"""The ablation study command (experiments/paper_ablation/run.py): what each stage counts as
+done, that a resumed study runs only what is left, its commands compose, study.json."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+from experiments.paper_ablation import record, stages
+from experiments.paper_ablation.paper import MODELS, PAPER_SCENARIOS
+from experiments.paper_ablation.record import StudyRecord, write_json_atomic
+from experiments.paper_ablation.run import Given, Study, parse_args
+from experiments.paper_ablation.stages import StudyOptions
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+STEPS = 4
+
+
+def fake_run(run_dir: Path, step: int) -> None:
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for name in ("last.pt", "best.pt"):
+        torch.save({"model": {}, "config": {}, "step": step}, run_dir / name)
+
+
+def fake_evaluation(out_dir: Path, scenarios: tuple[str, ...], episodes: int) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with (out_dir / "summary.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, ["scenario", "episodes"])
+        writer.writeheader()
+        writer.writerows({"scenario": s, "episodes": episodes} for s in scenarios)
+
+
+def manifest(data_dir: Path, episodes: int, missing: list[str] | None = None) -> None:
+    data_dir.mkdir(parents=True, exist_ok=True)
+    (data_dir / "manifest.json").write_text(json.dumps(
+        {"episodes_total": episodes, "missing": missing or []}))
+
+
+def options(root: Path) -> StudyOptions:
+    return StudyOptions(root, steps=STEPS, eval_episodes=2, rest_episodes=1)
+
+
+def finished_study(opts: StudyOptions) -> None:
+    """Every output of every stage but the report, as a finished study leaves them."""
+    layout = opts.layout
+    manifest(opts.data, opts.episodes)
+    for model in MODELS:
+        fake_run(layout.run_dir(model), STEPS)
+        write_json_atomic(layout.open_loop(model), {"clean": {}, "perturbed": {}})
+        fake_evaluation(layout.closed_loop(model, "paper"), PAPER_SCENARIOS, 2)
+        fake_evaluation(layout.closed_loop(model, "rest"), stages.REST_SCENARIOS, 1)
+
+
+def never(*args):
+    raise AssertionError(f"nothing should run, got {args}")
+
+
+WORK = ("collect", "train", "open_loop", "closed_loop")
+
+
+def test_collect_is_done_by_a_complete_manifest(tmp_path):
+    assert not stages.collect_done(tmp_path, 160)
+    manifest(tmp_path, 160, missing=["nudge_001000.npz"])
+    assert not stages.collect_done(tmp_path, 160)
+    manifest(tmp_path, 100)
+    assert not stages.collect_done(tmp_path, 160)
+    manifest(tmp_path, 200)  # a bigger collection made by hand is accepted
+    assert stages.collect_done(tmp_path, 160)
+
+
+def test_training_is_done_at_the_last_step_with_a_best_checkpoint(tmp_path):
+    assert not stages.training_done(tmp_path, STEPS)
+    fake_run(tmp_path, STEPS - 1)
+    assert not stages.training_done(tmp_path, STEPS)
+    fake_run(tmp_path, STEPS)
+    assert stages.training_done(tmp_path, STEPS)
+    (tmp_path / "best.pt").unlink()
+    assert not stages.training_done(tmp_path, STEPS)
+    fake_run(tmp_path, STEPS)
+    (tmp_path / "last.pt").write_bytes(b"torn")  # damaged: resume=true reports it
+    assert not stages.training_done(tmp_path, STEPS)
+
+
+def test_an_evaluation_is_done_when_its_summary_has_every_scenario_at_full_count(tmp_path):
+    assert not stages.evaluation_done(tmp_path, PAPER_SCENARIOS, 20)
+    fake_evaluation(tmp_path, PAPER_SCENARIOS[:2], 20)
+    assert not stages.evaluation_done(tmp_path, PAPER_SCENARIOS, 20)
+    fake_evaluation(tmp_path, PAPER_SCENARIOS, 5)
+    assert not stages.evaluation_done(tmp_path, PAPER_SCENARIOS, 20)
+    fake_evaluation(tmp_path, PAPER_SCENARIOS, 20)
+    assert stages.evaluation_done(tmp_path, PAPER_SCENARIOS, 20)
+
+
+def test_a_finished_study_runs_nothing_again(tmp_path):
+    opts = options(tmp_path)
+    finished_study(opts)
+    Study(opts, Given(), run_command=never, open_loop=never).run(WORK, ["test"])
+    attempts = json.loads(opts.layout.record.read_text())["stages"]
+    assert all([a["status"] for a in attempts[name]] == ["skipped"] for name in WORK)
+
+
+def test_a_resumed_study_trains_only_the_unfinished_models_in_one_sweep(tmp_path):
+    opts = options(tmp_path)
+    finished_study(opts)
+    fake_run(opts.layout.run_dir("m3"), STEPS - 2)  # interrupted
+    for name in ("last.pt", "best.pt"):
+        (opts.layout.run_dir("m4") / name).unlink()  # never started
+    calls = []
+
+    def train(command, env):
+        calls.append((command, env))
+        for model in ("m3", "m4"):
+            fake_run(opts.layout.run_dir(model), STEPS)
+
+    Study(opts, Given(), run_command=train, open_loop=never).run(("train",), ["test"])
+    [(command, env)] = calls
+    assert command[command.index("-m") + 1:][:2] == ["chauffeurnet.train", "-m"]
+    assert "experiment=m3,m4" in command and "resume=true" in command
+    assert env == {"OMP_WAIT_POLICY": "PASSIVE"}
+    [attempt] = json.loads(opts.layout.record.read_text())["stages"]["train"]
+    assert attempt["status"] == "ran" and "experiment=m3,m4" in attempt["commands"][0]
+    assert attempt["commands"][0].startswith("OMP_WAIT_POLICY=PASSIVE ")
+
+
+def test_a_sweep_that_leaves_a_model_short_fails_and_says_so(tmp_path):
+    opts = options(tmp_path)
+    finished_study(opts)
+    fake_run(opts.layout.run_dir("m1"), 1)
+    study = Study(opts, Given(), run_command=lambda command, env: None, open_loop=never)
+    with pytest.raises(RuntimeError, match=f"m1 did not reach step {STEPS}"):
+        study.run(("train",), ["test"])
+    [attempt] = json.loads(opts.layout.record.read_text())["stages"]["train"]
+    assert attempt["status"] == "failed" and "m1 did not reach" in attempt["note"]
+    assert "experiment=m1" in attempt["commands"][0]  # what failed is on record
+
+
+def test_given_runs_are_used_as_they_are_and_missing_parts_are_computed(tmp_path):
+    opts = options(tmp_path / "study")
+    finished_study(opts)
+    given = tmp_path / "by_hand"
+    fake_run(given, 1)  # shorter than the study's steps: still never trained further
+    opts.layout.open_loop("m2").unlink()
+    measured = []
+
+    def open_loop(checkpoint, data_dir):
+        measured.append((checkpoint, data_dir))
+        return {"clean": {"x": 1.0}, "perturbed": {"x": 2.0}}
+
+    Study(opts, Given(runs={"m2": given}), run_command=never, open_loop=open_loop).run(
+        ("train", "open_loop"), ["test"])
+    assert measured == [(given / "best.pt", opts.data)]
+    assert json.loads(opts.layout.open_loop("m2").read_text())["perturbed"] == {"x": 2.0}
+    attempts = json.loads(opts.layout.record.read_text())["stages"]
+    assert attempts["train"][0]["status"] == "skipped"
+    assert "chauffeurnet.training.open_loop" in attempts["open_loop"][0]["commands"][0]
+
+
+def test_closed_loop_runs_only_the_missing_evaluations(tmp_path):
+    opts = options(tmp_path)
+    finished_study(opts)
+    (opts.layout.closed_loop("m0", "rest") / "summary.csv").unlink()
+    calls = []
+    Study(opts, Given(closed_loop={"m1": [tmp_path / "elsewhere"]}),
+          run_command=lambda command, env: calls.append(command), open_loop=never
+          ).run(("closed_loop",), ["test"])
+    [command] = calls
+    assert f"planner={opts.layout.run_dir('m0') / 'best.pt'}" in command
+    assert f"scenarios=[{','.join(stages.REST_SCENARIOS)}]" in command
+    assert "episodes=1" in command and f"out_dir={opts.layout.closed_loop('m0', 'rest')}" in command
+
+
+def test_a_stage_that_needs_a_checkpoint_names_the_way_to_get_one(tmp_path):
+    opts = options(tmp_path)
+    with pytest.raises(FileNotFoundError, match=r"m0: no checkpoint .*--runs m0=PATH"):
+        Study(opts, Given(), run_command=never, open_loop=never).run(("open_loop",), ["t"])
+
+
+def test_the_commands_compose_with_the_project_configs(tmp_path):
+    opts = StudyOptions(tmp_path, train_jobs=2, train_args=("batch_size=8",))
+    train = stages.train_command(opts, ["m0", "m3"])
+    overrides = train[train.index("-m", 3) + 1:]
+    overrides[0] = "experiment=m3"  # one job of the sweep
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("train", overrides=overrides, return_hydra_config=True)
+        assert cfg.out_dir == str(tmp_path / "runs" / "m3") and cfg.resume is True
+        assert cfg.data.dir == str(tmp_path / "data") and cfg.precision == "bf16"
+        assert cfg.batch_size == 8 and cfg.hydra.launcher.n_jobs == 2
+        evaluate = stages.evaluate_command(opts, "expert", PAPER_SCENARIOS, 20, tmp_path / "e")
+        cfg = compose("evaluate", overrides=evaluate[3:])
+        assert list(cfg.scenarios) == list(PAPER_SCENARIOS) and cfg.compare_to_expert is False
+        cfg = compose("collect", overrides=stages.collect_command(opts)[3:],
+                      return_hydra_config=True)
+        assert cfg.episodes == 160 and cfg.out_dir == str(tmp_path / "data")
+
+
+def test_study_json_is_replaced_atomically(tmp_path, monkeypatch):
+    path = tmp_path / "study.json"
+    write_json_atomic(path, {"a": 1})
+    with pytest.raises(TypeError):
+        write_json_atomic(path, {"a": object()})  # fails half-way through writing
+    assert json.loads(path.read_text()) == {"a": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["study.json"]  # no temporary left
+
+    replaced = []
+    real_replace = record.os.replace
+    monkeypatch.setattr(record.os, "replace",
+                        lambda src, dst: (replaced.append((Path(src), Path(dst))),
+                                          real_replace(src, dst)))
+    write_json_atomic(path, {"a": 2})
+    [(src, dst)] = replaced
+    assert dst == path and src.parent == tmp_path and src != path
+    assert json.loads(path.read_text()) == {"a": 2}
+
+
+def test_record_keeps_every_invocation_and_attempt(tmp_path):
+    rec = StudyRecord(tmp_path / "study.json")
+    rec.start_invocation(["first"], {"steps": 4}, {"train_seed": 0})
+    rec.add_attempt("train", "failed", 1.0, ["cmd"], "boom")
+    again = StudyRecord(tmp_path / "study.json")  # a resumed study reads what was there
+    again.start_invocation(["second"], {"steps": 4}, {"train_seed": 0})
+    again.add_attempt("train", "ran", 2.5, ["cmd"])
+    data = json.loads((tmp_path / "study.json").read_text())
+    assert [i["argv"] for i in data["invocations"]] == [["first"], ["second"]]
+    assert [a["status"] for a in data["stages"]["train"]] == ["failed", "ran"]
+    assert data["machine"]["cpu_count"] and "commit" in data["git"]
+
+
+def test_parse_args_given_results(tmp_path):
+    opts, given, names = parse_args([
+        "--study", str(tmp_path), "--stages", "report", "--runs", "m0=a", "m2=b/best.pt",
+        "--closed-loop", "m2=x", "m2=y", "--steps", "10"])
+    assert names == ("report",) and opts.steps == 10 and opts.root == tmp_path
+    assert given.runs == {"m0": Path("a").resolve(), "m2": Path("b/best.pt").resolve()}
+    assert given.closed_loop == {"m2": [Path("x").resolve(), Path("y").resolve()]}
+    with pytest.raises(SystemExit):
+        parse_args(["--study", str(tmp_path), "--runs", "m9=a"])
+    with pytest.raises(SystemExit):
+        parse_args(["--study", str(tmp_path), "--stages", "train,evaluate"])
