@@ -20,7 +20,7 @@ import torch
 import torch.nn.functional as F
 
 from chauffeurnet.model.chauffeurnet import ChauffeurNetOutput
-from chauffeurnet.model.heatmap import waypoint_cells
+from chauffeurnet.model.heatmap import cell_coordinates, waypoint_cells
 
 IMITATION_TERMS = ("waypoint", "subpixel", "heading", "speed", "box")
 ENVIRONMENT_TERMS = ("collision", "on_road", "geometry", "road_mask", "perception")
@@ -46,7 +46,7 @@ class LossWeights:
     are chosen so that each term is O(1) per step for a reasonable error:
 
     - waypoint: cross-entropy over 2500 cells starts at ln(2500) = 7.8 per step: weight 1.
-    - subpixel: L1 in cell units, at most 2 per step: weight 1.
+    - subpixel: L1 in cell units, at most 6 per step (targets in [-1, 2)): weight 1.
     - heading: L1 in rad; 0.1 rad is a large error at 0.2 s: weight 1.
     - speed: L1 in m/s; 0.2 makes a 5 m/s error count like one unit.
     - box, collision, on_road, geometry, perception: means over the h * w cells of a few positive
@@ -91,14 +91,17 @@ def waypoint_loss(
 
 
 def subpixel_loss(
-    subpixel: torch.Tensor,  # [B, N, 2] predicted, cell units
+    subpixel: torch.Tensor,  # [B, N, 2] predicted offset from the read-out cell, cell units
+    readout_cells: torch.Tensor,  # [B, N] flat cells the meta head read
     waypoints_px: torch.Tensor,  # [B, N, 2]
     valid: torch.Tensor,  # [B, N]
     stride: int,
     grid_hw: tuple[int, int],
 ) -> torch.Tensor:
-    """L1 (summed over col and row) between the offset and p_gt / s - floor(p_gt / s)."""
-    _, target, in_grid = waypoint_cells(waypoints_px, stride, grid_hw)
+    """L1 (summed over col and row) between the offset and p_gt / s - readout cell; with the
+    read-out at the waypoint's own cell, the paper's p_gt / s - floor(p_gt / s)."""
+    _, _, in_grid = waypoint_cells(waypoints_px, stride, grid_hw)
+    target = waypoints_px.float() / stride - cell_coordinates(readout_cells, grid_hw)
     l1 = (subpixel.float() - target).abs().sum(dim=-1)  # [B, N]
     return _sum_valid(l1, valid & in_grid)
 
@@ -201,7 +204,8 @@ def loss_terms(outputs: ChauffeurNetOutput, targets: Targets) -> dict[str, torch
             outputs.waypoint_logits, targets.waypoints_px, valid, outputs.stride
         ),
         "subpixel": subpixel_loss(
-            outputs.subpixel, targets.waypoints_px, valid, outputs.stride, grid_hw
+            outputs.subpixel, outputs.readout_cells, targets.waypoints_px, valid,
+            outputs.stride, grid_hw,
         ),
         "heading": heading_loss(outputs.heading_rad, targets.headings_rad, valid),
         "speed": speed_loss(outputs.speed_mps, targets.speeds_mps, valid),

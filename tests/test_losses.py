@@ -69,12 +69,18 @@ def test_waypoint_loss_values_and_validity() -> None:
 
 def test_subpixel_loss() -> None:
     waypoints_px = torch.tensor([[9.0, 5.0]]).expand(B, N, 2)  # offsets (0.25, 0.25)
+    own_cell = torch.full((B, N), 1 * W + 2)  # cell (col 2, row 1)
     exact = torch.full((B, N, 2), 0.25, requires_grad=True)
-    assert subpixel_loss(exact, waypoints_px, all_valid(), S, (H, W)).abs().max() < 1e-7
+    assert subpixel_loss(exact, own_cell, waypoints_px, all_valid(), S, (H, W)).abs().max() < 1e-7
     off = torch.tensor([0.75, 0.0]).expand(B, N, 2)
     torch.testing.assert_close(
-        subpixel_loss(off, waypoints_px, all_valid(), S, (H, W)), torch.full((B,), N * 0.75)
+        subpixel_loss(off, own_cell, waypoints_px, all_valid(), S, (H, W)),
+        torch.full((B,), N * 0.75),
     )
+    # read out one cell up and left: the same waypoint is offset (1.25, 1.25) from there
+    neighbour = own_cell - W - 1
+    reach = torch.full((B, N, 2), 1.25)
+    assert subpixel_loss(reach, neighbour, waypoints_px, all_valid(), S, (H, W)).abs().max() < 1e-6
 
 
 def test_heading_loss_wraps_angles() -> None:
@@ -155,6 +161,7 @@ def hand_built(requires_grad: bool = True) -> tuple[ChauffeurNetOutput, Targets]
         waypoint_logits=torch.randn(B, N, H, W, generator=g),
         box_logits=torch.randn(B, N, H, W, generator=g),
         subpixel=torch.rand(B, N, 2, generator=g),
+        readout_cells=torch.randint(0, H * W, (B, N), generator=g),
         heading_rad=torch.randn(B, N, generator=g),
         speed_mps=torch.randn(B, N, generator=g),
         waypoints_px=torch.zeros(B, N, 2),

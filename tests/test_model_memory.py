@@ -49,7 +49,7 @@ def test_teacher_forcing_feeds_the_target_cells() -> None:
 def test_targets_equal_to_predictions_change_nothing() -> None:
     """Reading out and feeding back at the predicted cells is exactly inference."""
     features, memory, box = inputs()
-    rnn = make_rnn()
+    rnn = make_rnn().eval()  # no read-out jitter
     free = rnn(features, memory, box)
     predicted = free.waypoint_logits.flatten(2).argmax(-1)
     forced = rnn(features, memory, box, predicted, teacher_forcing=True)
@@ -69,7 +69,7 @@ def test_memory_and_box_feed_the_next_steps() -> None:
 
 def test_read_out_cell_sets_the_meta_predictions() -> None:
     features, memory, box = inputs()
-    rnn = make_rnn()
+    rnn = make_rnn().eval()
     g = torch.Generator().manual_seed(2)
     cells_a = torch.randint(0, H * W, (B, N), generator=g)
     cells_b = torch.randint(0, H * W, (B, N), generator=g)
@@ -80,3 +80,17 @@ def test_read_out_cell_sets_the_meta_predictions() -> None:
     # ... the sub-pixel, heading and speed do
     assert not torch.allclose(a.subpixel, b.subpixel)
     assert not torch.allclose(a.speed_mps, b.speed_mps)
+
+
+def test_training_reads_out_around_the_targets_reproducibly() -> None:
+    features, memory, box = inputs()
+    rnn = make_rnn()
+    targets = torch.full((B, N), 5 * W + 6)  # an interior cell
+    a = rnn(features, memory, box, targets, generator=torch.Generator().manual_seed(3))
+    b = rnn(features, memory, box, targets, generator=torch.Generator().manual_seed(3))
+    assert torch.equal(a.readout_cells, b.readout_cells)
+    d_row = torch.div(a.readout_cells, W, rounding_mode="floor") - 5
+    d_col = a.readout_cells % W - 6
+    assert d_row.abs().max() <= 1 and d_col.abs().max() <= 1
+    assert not torch.equal(a.readout_cells, targets)  # jittered
+    assert torch.equal(rnn.eval()(features, memory, box, targets).readout_cells, targets)

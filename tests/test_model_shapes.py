@@ -39,7 +39,9 @@ def test_output_shapes_per_preset(preset: str, grid_hw: tuple[int, int]) -> None
     assert out.perception_logits.shape == (1, N, h, w)
     assert out.road_mask_logits.shape == (1, h, w)
     assert out.stride * h == size_px[0]
-    assert ((out.subpixel >= 0) & (out.subpixel <= 1)).all()
+    assert out.readout_cells.shape == (1, N)
+    # inference reads the meta head at the arg-max cell
+    assert torch.equal(out.readout_cells, out.waypoint_logits.flatten(2).argmax(-1))
     assert ((out.waypoints_px >= 0) & (out.waypoints_px <= size_px[1])).all()
 
 

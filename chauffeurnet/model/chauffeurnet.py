@@ -33,10 +33,11 @@ class ChauffeurNetOutput:
 
     waypoint_logits: torch.Tensor  # [B, N, h, w] spatial-softmax logits of P_k
     box_logits: torch.Tensor  # [B, N, h, w] per-pixel sigmoid logits of B_k
-    subpixel: torch.Tensor  # [B, N, 2] (col, row) in cell units, in [0, 1)
+    subpixel: torch.Tensor  # [B, N, 2] (col, row) offset from readout_cells, cell units
+    readout_cells: torch.Tensor  # [B, N] flat cells the meta head read (arg-max at inference)
     heading_rad: torch.Tensor  # [B, N] agent frame, relative to the current heading
     speed_mps: torch.Tensor  # [B, N]
-    waypoints_px: torch.Tensor  # [B, N, 2] (col, row) input pixels: arg-max cell + sub-pixel
+    waypoints_px: torch.Tensor  # [B, N, 2] (col, row) input pixels: read-out cell + offset
     memory: torch.Tensor  # [B, h, w] the additive memory after step N
     stride: int  # heatmap stride in input pixels (the losses need it)
     perception_logits: torch.Tensor | None = None  # [B, N, h, w] Obj_k, when asked for
@@ -57,6 +58,8 @@ class ChauffeurNet(nn.Module):
     with_perception, with_road_mask: build the training-only heads at all.
     teacher_forcing: during training (targets given), feed the ground-truth waypoint cell into the
         memory instead of the predicted one. Default False: the prediction, as at inference.
+    readout_jitter: during training, read the meta head (offset, heading, speed) at a random
+        3 x 3 neighbour of the ground-truth cell (see AgentRNN); False reads the cell itself.
     channels_last: run the convolutions in NHWC. On the 2-core CPU this measured ~1.5x faster for
         training at the cpu preset (the recurrent heads are memory-bound; see model_speed.py).
     """
@@ -80,6 +83,7 @@ class ChauffeurNet(nn.Module):
         with_perception: bool = True,
         with_road_mask: bool = True,
         teacher_forcing: bool = False,
+        readout_jitter: bool = True,
         channels_last: bool = True,
     ) -> None:
         super().__init__()
@@ -103,7 +107,9 @@ class ChauffeurNet(nn.Module):
         self.feature_net = FeatureNet(
             in_channels, feature_widths, feature_blocks, stride, feature_channels
         )
-        self.agent_rnn = AgentRNN(feature_channels, agent_width, num_steps, dilations)
+        self.agent_rnn = AgentRNN(
+            feature_channels, agent_width, num_steps, dilations, readout_jitter=readout_jitter
+        )
         self.perception_rnn = (
             PerceptionRNN(feature_channels, perception_width, num_steps, dilations)
             if with_perception
@@ -118,6 +124,7 @@ class ChauffeurNet(nn.Module):
         raster: torch.Tensor,  # [B, C, H, W] uint8 (or float in [0, 1])
         target_waypoints_px: torch.Tensor | None = None,  # [B, N, 2] (col, row), training
         heads: Collection[str] = (),
+        generator: torch.Generator | None = None,  # CPU, for the training read-out jitter
     ) -> ChauffeurNetOutput:
         """Plan N waypoints. ``heads`` names the training-only heads to run ("perception",
         "road_mask"); by default none run, which is inference. Target waypoints (training) set
@@ -141,7 +148,9 @@ class ChauffeurNet(nn.Module):
         target_cells = None
         if target_waypoints_px is not None:
             target_cells, _, _ = waypoint_cells(target_waypoints_px, self.stride, self.grid_hw)
-        agent = self.agent_rnn(features, memory, box, target_cells, self.teacher_forcing)
+        agent = self.agent_rnn(
+            features, memory, box, target_cells, self.teacher_forcing, generator
+        )
         perception_logits = None
         if "perception" in heads:
             objects = pool_to_grid(x[:, self.current_objects_channel], self.stride)
@@ -151,9 +160,12 @@ class ChauffeurNet(nn.Module):
             waypoint_logits=agent.waypoint_logits,
             box_logits=agent.box_logits,
             subpixel=agent.subpixel,
+            readout_cells=agent.readout_cells,
             heading_rad=agent.heading_rad,
             speed_mps=agent.speed_mps,
-            waypoints_px=decode_waypoints(agent.waypoint_logits, agent.subpixel, self.stride),
+            waypoints_px=decode_waypoints(
+                agent.readout_cells, agent.subpixel, self.stride, self.grid_hw
+            ),
             memory=agent.memory,
             stride=self.stride,
             perception_logits=perception_logits,

@@ -4,7 +4,9 @@ A heatmap of stride s covers the input raster with cells of s x s input pixels: 
 spans input pixels [col * s, (col + 1) * s) x [row * s, (row + 1) * s). A waypoint at input pixel
 (u, v) (column, row, the rasterizer's pixel frame) falls in cell (floor(u / s), floor(v / s)) and
 its sub-pixel part is (u / s - floor(u / s), v / s - floor(v / s)), in cell units, in [0, 1).
-Cells are flattened row-major: index = row * w + col.
+The meta head's offset is relative to the cell it reads out, which need not be the waypoint's
+own cell (see ``jitter_cells``): then it lies in [-1, 2). Cells are flattened row-major:
+index = row * w + col.
 """
 
 from __future__ import annotations
@@ -44,15 +46,44 @@ def waypoint_cells(
     return flat, subpixel, in_grid
 
 
-def decode_waypoints(
-    waypoint_logits: torch.Tensor, subpixel: torch.Tensor, stride: int
+MAX_OFFSET_CELLS = 1.0
+"""How far beyond its read-out cell a waypoint may be decoded, in cells on each side: the
+offset is clamped to [-1, 2), so a waypoint stays within the 3 x 3 patch the meta head sees."""
+
+
+def cell_coordinates(cells: torch.Tensor, grid_hw: tuple[int, int]) -> torch.Tensor:
+    """Flat cells [...] -> (col, row) [..., 2] float, in cell units."""
+    w = grid_hw[1]
+    return torch.stack([cells % w, torch.div(cells, w, rounding_mode="floor")], dim=-1).float()
+
+
+def jitter_cells(
+    cells: torch.Tensor, grid_hw: tuple[int, int], generator: torch.Generator | None = None
 ) -> torch.Tensor:
-    """Arg-max cell of each heatmap [B, N, h, w] plus its sub-pixel offset [B, N, 2] (cell units)
-    -> waypoints [B, N, 2] (col, row) in input pixels, float32 (bf16 would round to ~1 px)."""
-    w = waypoint_logits.shape[-1]
-    flat = waypoint_logits.flatten(2).argmax(-1)  # [B, N]
-    cell = torch.stack([flat % w, flat // w], dim=-1).float()  # [B, N, 2] (col, row)
-    return (cell + subpixel.float()) * stride
+    """Each flat cell moved to one of its 3 x 3 neighbours (itself included), uniformly, clamped
+    into the grid: the training read-out of the meta head, so that its offset is learnt for
+    the cells around the waypoint that the arg-max may pick at inference. The draws come from
+    ``generator`` (a CPU one; the training loop seeds one per step, so a resumed run draws the
+    same) or from torch's global generator."""
+    h, w = grid_hw
+    coords = cell_coordinates(cells, grid_hw).long()
+    shift = torch.randint(-1, 2, tuple(coords.shape), generator=generator)
+    moved = coords + shift.to(cells.device)
+    col, row = moved[..., 0].clamp(0, w - 1), moved[..., 1].clamp(0, h - 1)
+    return row * w + col
+
+
+def decode_waypoints(
+    readout_cells: torch.Tensor, subpixel: torch.Tensor, stride: int, grid_hw: tuple[int, int]
+) -> torch.Tensor:
+    """Read-out cell [B, N] (the arg-max at inference) plus its offset [B, N, 2] (cell units,
+    clamped to [-1, 2), then into the map) -> waypoints [B, N, 2] (col, row) in input pixels,
+    float32 (bf16 would round to ~1 px)."""
+    offset = subpixel.float().clamp(-MAX_OFFSET_CELLS, 1.0 + MAX_OFFSET_CELLS)
+    cells = cell_coordinates(readout_cells, grid_hw) + offset  # [B, N, 2] cell units
+    h, w = grid_hw
+    size = torch.tensor([w, h], device=cells.device, dtype=cells.dtype)
+    return torch.minimum(cells.clamp(min=0.0), size) * stride
 
 
 def gather_patches(features: torch.Tensor, cells: torch.Tensor) -> torch.Tensor:

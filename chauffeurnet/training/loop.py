@@ -263,9 +263,11 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     stop_at = cfg.steps if cfg.stop_at_step is None else min(int(cfg.stop_at_step), cfg.steps)
     for step in range(start_step, stop_at):
         batch = _to_device(next(batches), device)
+        # one generator per step (read-out jitter, imitation dropout): a resumed run draws alike
         generator = torch.Generator().manual_seed(int(cfg.seed) * 1_000_003 + step)
         with autocast(device, cfg.precision):
-            out = net(batch["inputs"], target_waypoints_px=batch["waypoints_px"], heads=heads)
+            out = net(batch["inputs"], target_waypoints_px=batch["waypoints_px"], heads=heads,
+                      generator=generator)
         loss, terms = total_loss(
             as_float(out), Targets(**{k: batch[k] for k in TARGET_KEYS}), weights,
             imitation_weight=batch["imitation_weight"],
