@@ -114,6 +114,24 @@ def test_sweep_launchers_compose(launcher, target):
     assert cfg.hydra.sweep.subdir == "m4"
 
 
+@pytest.mark.slow
+def test_local_sweep_trains_with_data_loader_workers(episodes, tmp_path):
+    """The joblib launcher runs each job in a loky worker, where DataLoader workers fail to start
+    unless their start method is named (pytorch/pytorch#44687)."""
+    import subprocess
+    import sys
+
+    command = [sys.executable, "-m", "chauffeurnet.train", "-m", "experiment=m0,m4",
+               "hydra/launcher=local", "hydra.launcher.n_jobs=2", "raster=tiny", "model=tiny",
+               f"data.dir={episodes}", "data.workers=1", "data.val_fraction=0.25",
+               "batch_size=2", "steps=2", "val_every=2", "val_batches=1", "progress=false",
+               "threads=1", f"out_dir={tmp_path}/${{experiment_name}}",
+               f"hydra.sweep.dir={tmp_path}/multirun"]
+    subprocess.run(command, check=True, capture_output=True, cwd=CONF.parent, timeout=300)
+    for name in ("m0", "m4"):
+        assert load_checkpoint(tmp_path / name / "last.pt")["step"] == 2
+
+
 def test_bf16_training_runs_and_keeps_fp32_weights(episodes, tmp_path):
     final = run_training(tiny_cfg(episodes, tmp_path, "experiment=m2", "precision=bf16",
                                   "steps=2", "val_every=2"))

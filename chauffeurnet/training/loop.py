@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import math
+import multiprocessing
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -71,6 +72,17 @@ def raster_for(raster_cfg: dict[str, Any], model: ChauffeurNet) -> RasterConfig:
             f"{model.image_size_px}: choose matching raster= and model= presets"
         )
     return raster
+
+
+def loader_context(workers: int) -> multiprocessing.context.BaseContext | None:
+    """The start method of the DataLoader's workers, named rather than left to the default:
+    inside a joblib (loky) worker, which is what the local Hydra launcher runs jobs in, the
+    default Process class is loky's and the workers fail to start (pytorch/pytorch#44687).
+    Fork where the platform has it (what Linux uses by default anyway), else spawn."""
+    if workers == 0:
+        return None
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
 def sample_config(data_cfg: dict[str, Any], **changes: Any) -> SampleConfig:
@@ -242,7 +254,8 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
                                runtime.rank, runtime.world_size)
     workers = int(cfg.data.workers)
     loader = DataLoader(train_set, batch_sampler=sampler, num_workers=workers,
-                        pin_memory=device.type == "cuda", persistent_workers=workers > 0)
+                        pin_memory=device.type == "cuda", persistent_workers=workers > 0,
+                        multiprocessing_context=loader_context(workers))
     # The same samples every validation, spread evenly over all validation episodes.
     val_count = min(len(val_sets["val_clean"]), cfg.val_batches * cfg.batch_size)
     val_keys = np.linspace(0, len(val_sets["val_clean"]) - 1, val_count).round().astype(int)
