@@ -6,6 +6,7 @@ defaults:
   - data: default
   - optim: adamw
   - _self_
+  - hardware: null   # hardware=gpu: the paper's 400 x 400 on one GPU
   - experiment: null
 
 seed: 0

@@ -104,6 +104,14 @@ def test_two_process_ddp_step_on_cpu(episodes, tmp_path):
     assert state["step"] == 2  # only rank 0 writes; both ranks stepped in lockstep
 
 
+def test_gpu_hardware_preset_is_the_paper_resolution():
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("train", overrides=["hardware=gpu", "experiment=m4"])
+    assert (cfg.raster.preset, cfg.model.preset) == ("paper", "paper")
+    assert cfg.precision == "bf16" and cfg.device == "auto" and cfg.data.workers == 8
+    assert cfg.loss.imitation_dropout_p == 0.5  # the experiment still applies
+
+
 @pytest.mark.parametrize("launcher,target", [("local", "JoblibLauncher"),
                                              ("slurm", "SlurmLauncher")])
 def test_sweep_launchers_compose(launcher, target):
