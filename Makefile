@@ -5,7 +5,7 @@ VENV ?= $(HOME)/.cache/chauffeurnet/venv-$(DEPS_HASH)
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install test test-fast lint demo bench clean-venv
+.PHONY: install test test-fast lint demo demo-train bench clean-venv
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,9 @@ lint: install
 
 demo: install
 	$(PY) -m chauffeurnet.demo
+
+demo-train: install
+	$(PY) -m chauffeurnet.demo --train-steps 1500 --out outputs/demo_train
 
 bench: install
 	for f in experiments/benchmarks/*.py; do $(PY) $$f || exit 1; done

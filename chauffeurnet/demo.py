@@ -1,10 +1,16 @@
 """``make demo``: the pipeline at small scale, ending in a Markdown report.
 
-collect expert episodes of every scenario -> pictures of their rasters -> closed-loop
-evaluation of the expert, constant velocity and a trained checkpoint (by default the committed
-M2 model) on the paper's three scenarios -> ``report.md``.
+collect expert episodes of every scenario -> pictures of their rasters -> [train a model] ->
+closed-loop evaluation of the expert, constant velocity and a trained checkpoint on the paper's
+three scenarios -> ``report.md`` with the tables, the rasters, the model's training curves and
+rollout videos.
 
     python -m chauffeurnet.demo [--out outputs/demo] [--checkpoint PATH] [--episodes 2]
+    python -m chauffeurnet.demo --train-steps 1500      # ``make demo-train``: train one too
+
+By default the model is the committed checkpoint of experiments/results/training/ (model card
+there); with ``--train-steps`` the demo collects ``--train-episodes`` more expert episodes and
+trains M4 on them at the cpu preset first.
 """
 
 from __future__ import annotations
@@ -13,19 +19,43 @@ import argparse
 import time
 from pathlib import Path
 
+from hydra import compose, initialize_config_dir
+
 from chauffeurnet.data.collection import collect, plan_jobs
 from chauffeurnet.evaluation.suite import evaluate, summary_markdown
 from chauffeurnet.render import render_episode_frames
 from chauffeurnet.scenario_names import SCENARIOS, file_stem
+from chauffeurnet.training.loop import run_training
+from chauffeurnet.training.plots import plot_training_curves
 
 PAPER_SCENARIOS = ["nudge", "recovery", "slow-car"]
-# The M2 model of experiments/results/training/README.md (model card there).
-COMMITTED_CHECKPOINT = (Path(__file__).resolve().parents[1]
-                        / "experiments/results/training/m2_cpu_best.pt")
+REPO = Path(__file__).resolve().parents[1]
+# The model of experiments/results/training/README.md (model card there) and its curves.
+COMMITTED_CHECKPOINT = REPO / "experiments/results/training/ablation_m4_best.pt"
+COMMITTED_METRICS = REPO / "experiments/results/training/ablation_m4_metrics.csv"
 DEMO_SEED = 2000
+TRAIN_SEED = 3000  # the demo's training episodes: apart from the suite's seeds and the demo's
+# the paper's three scenarios weigh most, as in the ablation's data (conf/collect.yaml's names)
+TRAIN_MIX = {"nudge": 4, "slow-car": 2, "recovery": 2, "curvy-road": 2,
+             "signalized-intersection": 1, "highway": 1, "merge": 1, "roundabout": 1}
 
 
-def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int) -> Path:
+def train_demo_model(out_dir: Path, steps: int, episodes: int, workers: int) -> Path:
+    """Collect ``episodes`` expert episodes and train M4 on them for ``steps`` steps (cpu preset,
+    bf16, one thread: the fastest setting measured on 2 cores); returns the run folder."""
+    data_dir = out_dir / "train_episodes"
+    collect(plan_jobs(TRAIN_MIX, episodes, TRAIN_SEED), data_dir, workers=workers)
+    run_dir = out_dir / "train"
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
+        cfg = compose("train", overrides=[
+            "experiment=m4", f"data.dir={data_dir}", f"out_dir={run_dir}", f"steps={steps}",
+            f"val_every={max(steps // 5, 1)}", "threads=1", "precision=bf16", "resume=true"])
+    run_training(cfg)
+    return run_dir
+
+
+def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int,
+             train_steps: int = 0, train_episodes: int = 60) -> Path:
     start = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
     data_dir = out_dir / "episodes"
@@ -35,6 +65,14 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
     for name in SCENARIOS:
         path = data_dir / f"{file_stem(name, DEMO_SEED)}.npz"
         pictures += render_episode_frames(path, [40], out_dir / "pictures")  # takeover, 8 s
+    metrics_csv = COMMITTED_METRICS if checkpoint == COMMITTED_CHECKPOINT else None
+    if train_steps > 0:
+        run_dir = train_demo_model(out_dir, train_steps, train_episodes, workers)
+        checkpoint, metrics_csv = run_dir / "best.pt", run_dir / "metrics.csv"
+    curves = None
+    if metrics_csv is not None and metrics_csv.exists():
+        curves = plot_training_curves(metrics_csv, out_dir / "training_curves.png",
+                                      f"training curves of {checkpoint.name}")
     planners = ["expert", "constant-velocity"] + ([str(checkpoint)] if checkpoint else [])
     tables = []
     for planner in planners:
@@ -46,6 +84,9 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
              f"{manifest['episodes_total']} expert episodes ({manifest['frames_total']} frames) "
              f"collected into `{data_dir}`.", "", "## Input rasters (composite)", ""]
     lines += [f"![{p.stem}]({p.relative_to(out_dir)})" for p in pictures if "composite" in p.name]
+    if curves is not None:
+        lines += ["", f"## Training curves of `{checkpoint}`", "",
+                  f"![training curves]({curves.relative_to(out_dir)})"]
     lines += ["", "## Closed loop on the paper's scenarios", ""]
     for label, result in tables:
         lines += [summary_markdown(result.summary, label), ""]
@@ -65,9 +106,14 @@ def main() -> None:
                         help="a ChauffeurNet checkpoint to evaluate too ('none' to skip)")
     parser.add_argument("--episodes", type=int, default=2, help="seeds per scenario")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--train-steps", type=int, default=0,
+                        help="train M4 for this many steps first and evaluate it instead")
+    parser.add_argument("--train-episodes", type=int, default=60,
+                        help="expert episodes collected for that training")
     args = parser.parse_args()
     checkpoint = None if str(args.checkpoint) == "none" else args.checkpoint
-    report = run_demo(args.out, checkpoint, args.episodes, args.workers)
+    report = run_demo(args.out, checkpoint, args.episodes, args.workers, args.train_steps,
+                      args.train_episodes)
     print(f"report: {report.resolve()}")
 
 
