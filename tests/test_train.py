@@ -158,3 +158,24 @@ def test_init_from_starts_with_the_given_weights(episodes, tmp_path):
     for name, value in a.items():
         if value.is_floating_point() and "running" not in name:
             torch.testing.assert_close(value, b[name], msg=name)
+
+
+def test_export_keeps_the_inference_path_only(episodes, tmp_path):
+    from chauffeurnet.training.export import export_for_planning
+    from chauffeurnet.training.loop import build_model
+
+    run_training(tiny_cfg(episodes, tmp_path / "run", "experiment=m4", "steps=2",
+                          "val_every=2"))
+    slim_path = export_for_planning(tmp_path / "run" / "best.pt", tmp_path / "slim.pt")
+    full, slim = load_checkpoint(tmp_path / "run" / "best.pt"), load_checkpoint(slim_path)
+    assert "optimizer" not in slim and "rng" not in slim
+    assert not any(k.startswith(("perception_rnn.", "road_mask_net.")) for k in slim["model"])
+    models = []
+    for state in (full, slim):
+        model = build_model(state["config"]["model"], training_heads=False)
+        model.load_state_dict(state["model"], strict=False)
+        models.append(model.eval())
+    raster = torch.randint(0, 255, (1, 17, 64, 64), dtype=torch.uint8)
+    with torch.no_grad():
+        a, b = (m(raster).waypoints_px for m in models)
+    assert torch.equal(a, b)
