@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -57,6 +59,40 @@ def test_expert_completes_fast_scenarios(env_id: str) -> None:
 def test_expert_completes_traffic_scenarios(env_id: str) -> None:
     _, info, flags = _run_expert(env_id, seed=7)
     assert info["arrived"] and not any(flags.values()), (info, flags)
+
+
+def test_leader_down_a_diverging_lane_is_followed_at_its_gap_along_that_lane() -> None:
+    """Just past the ring's exit node, still on the ring lane but aiming at the exit: a car
+    40 m down the exit projects to ~7 m on the ring, and stock IDM stopped here for good."""
+    env = gym.make("chauffeurnet/roundabout-v0", config={"vehicles_count": 0})
+    env.reset(seed=9)
+    u = env.unwrapped
+    ego = u.vehicle
+    ring = u.road.network.get_lane(("ex", "ee", 1))
+    ego.position, ego.heading, ego.speed = ring.position(2.0, 0.0), ring.heading_at(2.0), 0.0
+    ego.on_state_update()
+    ego.target_lane_index = ("ex", "exs", 0)
+    ego.route = [("ex", "exs", None), ("exs", "exr", None)]
+    leader = u._add_traffic(("exs", "exr", 0), 40.0, 10.0, min_gap_m=0.0)
+    assert ego.lane_index == ("ex", "ee", 1) and ego.lane_distance_to(leader) < 10.0
+    ego.act()
+    assert ego.action["acceleration"] > 1.0
+
+
+def test_expert_leaves_the_roundabout_at_its_exit() -> None:
+    _, info, flags = _run_expert("chauffeurnet/roundabout-v0", seed=9)  # stuck there before
+    assert info["arrived"] and not any(flags.values()), (info, flags)
+
+
+def test_expert_takes_a_gap_into_the_roundabout_instead_of_standing_at_the_line() -> None:
+    """Seed 16 as the closed-loop suite runs it: the expert, overestimating its own time to
+    the ring from standstill, stood about 8 s at the give-way line and was judged stuck."""
+    episode, info, flags = _run_expert("chauffeurnet/roundabout-v0", 16, {"event_delay_s": 8.0})
+    standing = episode.ego[:, 3] < 0.5  # [F] speed_mps
+    longest_s = max((sum(1 for _ in run) for still, run in itertools.groupby(standing)
+                     if still), default=0) * 0.2
+    assert info["arrived"] and not any(flags.values()), (info, flags)
+    assert longest_s < 5.0
 
 
 def test_same_seed_same_episode_other_seed_differs() -> None:

@@ -8,8 +8,6 @@ import pytest
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate
 
-PAPER = ["nudge", "recovery", "slow-car", "signalized-intersection"]
-
 
 def outcomes(result, scenario):
     return [r["outcome"] for r in result.rows if r["scenario"] == scenario]
@@ -17,10 +15,10 @@ def outcomes(result, scenario):
 
 @pytest.mark.slow
 def test_expert_passes_at_least_19_of_20_in_each_scenario(tmp_path):
-    result = evaluate("expert", PAPER, 20, tmp_path, workers=2, videos=0,
-                      compare_to_expert=False, progress=False)
     success = {"nudge": "pass", "recovery": "recover", "slow-car": "slow",
-               "signalized-intersection": "pass"}
+               "signalized-intersection": "pass", "roundabout": "pass"}
+    result = evaluate("expert", list(success), 20, tmp_path, workers=2, videos=0,
+                      compare_to_expert=False, progress=False)
     for scenario, label in success.items():
         got = outcomes(result, scenario)
         assert got.count(label) >= 19, (scenario, got)

@@ -93,16 +93,18 @@ class EgoVehicle(TrafficVehicle):
         steering = np.arctan(2 * np.tan(slip))
         return float(np.clip(steering, -self.MAX_STEERING_ANGLE, self.MAX_STEERING_ANGLE))
 
-    def acceleration(self, ego_vehicle, front_vehicle=None, rear_vehicle=None) -> float:
+    def acceleration(self, ego_vehicle, front_vehicle=None, rear_vehicle=None,
+                     gap_m: float | None = None) -> float:
         """While steering out from behind a stationary obstacle, creep instead of waiting for
         it: stock IDM keeps the ego stopped behind it, so the lane change never happens."""
         if (ego_vehicle is self and front_vehicle is not None and abs(front_vehicle.speed) < 0.5
                 and self.lane_index != self.target_lane_index):
             v_mps = max(self.speed, 0.0)
-            gap_m = self.lane_distance_to(front_vehicle) - (self.LENGTH + front_vehicle.LENGTH) / 2
+            centres_m = self.lane_distance_to(front_vehicle) if gap_m is None else gap_m
+            bumpers_m = centres_m - (self.LENGTH + front_vehicle.LENGTH) / 2
             return min(self._free_acceleration(v_mps, self.CREEP_SPEED_MPS),
-                       self._stop_acceleration(gap_m, v_mps), self._rules_acc_mps2)
-        return super().acceleration(ego_vehicle, front_vehicle, rear_vehicle)
+                       self._stop_acceleration(bumpers_m, v_mps), self._rules_acc_mps2)
+        return super().acceleration(ego_vehicle, front_vehicle, rear_vehicle, gap_m)
 
     def desired_gap(self, ego_vehicle, front_vehicle=None, projected: bool = True) -> float:
         gap_m = super().desired_gap(ego_vehicle, front_vehicle, projected)

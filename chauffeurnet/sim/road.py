@@ -51,44 +51,55 @@ class SignalRoad(Road):
         self.dt_s = dt
         self.ticks += 1
 
-
     def neighbour_vehicles(self, vehicle: Vehicle, lane_index: LaneIndex | None = None):
-        """Stock leader / follower search over the lane and the lanes connected to it, except
-        that a connected lane pointing back the way we came (the opposite carriageway that
-        starts where an exit lane ends) is not treated as a continuation."""
-        lane_index = lane_index or vehicle.lane_index
-        if not lane_index:
-            return None, None
-        lane = self.network.get_lane(lane_index)
-        s_m = lane.local_coordinates(vehicle.position)[0]
-        _from, _to, _id = lane_index
-        searched = [(lane, 0.0)]
-        for lanes in self.network.graph.get(_to, {}).values():
-            nxt = lanes[min(_id, len(lanes) - 1)]
-            if _continues(lane.heading_at(lane.length), nxt.heading_at(0.0)):
-                searched.append((nxt, lane.length))
-        for to_dict in self.network.graph.values():
-            lanes = to_dict.get(_from)
-            if lanes:
-                prev = lanes[min(_id, len(lanes) - 1)]
-                if _continues(prev.heading_at(prev.length), lane.heading_at(0.0)):
-                    searched.append((prev, -prev.length))
-        s_front = s_rear = None
-        v_front = v_rear = None
-        for v in self.vehicles + self.objects:
-            if v is vehicle or isinstance(v, Landmark):
+        """``neighbours_with_gaps`` without the gaps (stock signature)."""
+        front, _, rear, _ = neighbours_with_gaps(self, vehicle, lane_index)
+        return front, rear
+
+
+def neighbours_with_gaps(road: Road, vehicle: Vehicle, lane_index: LaneIndex | None = None):
+    """Stock leader / follower search over the lane (default the vehicle's) and the lanes
+    connected to it, with the gaps it measured: ``(front, front_gap_m, rear, rear_gap_m)``,
+    centre to centre along those lanes (inf where there is no such vehicle). Unlike stock, a
+    connected lane pointing back the way we came (the opposite carriageway that starts where
+    an exit lane ends) is not a continuation. A function, not a method: our vehicles also
+    drive on highway-env's own roads."""
+    lane_index = lane_index or vehicle.lane_index
+    if not lane_index:
+        return None, np.inf, None, np.inf
+    network = road.network
+    lane = network.get_lane(lane_index)
+    s_m = lane.local_coordinates(vehicle.position)[0]
+    _from, _to, _id = lane_index
+    searched = [(lane, 0.0)]
+    for lanes in network.graph.get(_to, {}).values():
+        nxt = lanes[min(_id, len(lanes) - 1)]
+        if _continues(lane.heading_at(lane.length), nxt.heading_at(0.0)):
+            searched.append((nxt, lane.length))
+    for to_dict in network.graph.values():
+        lanes = to_dict.get(_from)
+        if lanes:
+            prev = lanes[min(_id, len(lanes) - 1)]
+            if _continues(prev.heading_at(prev.length), lane.heading_at(0.0)):
+                searched.append((prev, -prev.length))
+    s_front = s_rear = None
+    v_front = v_rear = None
+    for v in road.vehicles + road.objects:
+        if v is vehicle or isinstance(v, Landmark):
+            continue
+        for search_lane, offset_m in searched:
+            s_v, lat_v = search_lane.local_coordinates(v.position)
+            if not search_lane.on_lane(v.position, s_v, lat_v, margin=1):
                 continue
-            for search_lane, offset_m in searched:
-                s_v, lat_v = search_lane.local_coordinates(v.position)
-                if not search_lane.on_lane(v.position, s_v, lat_v, margin=1):
-                    continue
-                s_v += offset_m
-                if s_m <= s_v and (s_front is None or s_v <= s_front):
-                    s_front, v_front = s_v, v
-                if s_v < s_m and (s_rear is None or s_v > s_rear):
-                    s_rear, v_rear = s_v, v
-                break
-        return v_front, v_rear
+            s_v += offset_m
+            if s_m <= s_v and (s_front is None or s_v <= s_front):
+                s_front, v_front = s_v, v
+            if s_v < s_m and (s_rear is None or s_v > s_rear):
+                s_rear, v_rear = s_v, v
+            break
+    front_gap_m = np.inf if s_front is None else float(s_front - s_m)
+    rear_gap_m = np.inf if s_rear is None else float(s_m - s_rear)
+    return v_front, front_gap_m, v_rear, rear_gap_m
 
 
 def _continues(heading_end_rad: float, heading_start_rad: float) -> bool:

@@ -22,7 +22,7 @@ from highway_env import utils
 from highway_env.vehicle.behavior import IDMVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
-from chauffeurnet.sim.road import LaneIndex, lanes_ahead
+from chauffeurnet.sim.road import LaneIndex, lanes_ahead, neighbours_with_gaps
 from rasterizer.scene import LightState
 
 
@@ -76,9 +76,25 @@ class TrafficVehicle(IDMVehicle):
 
     # ---- decision ------------------------------------------------------------------------
     def act(self, action: dict | str | None = None) -> None:
-        if not self.crashed:
-            self._rules_acc_mps2 = self.rules_acceleration()
-        super().act(action)
+        """Stock IDMVehicle.act, except that the leader found on each lane (current and
+        target) is followed at its gap along that lane. Stock measures both along the current
+        lane: just past a roundabout exit's node, still on the ring but aiming at the exit, a
+        car far down the exit projects a few metres ahead on the ring, and the vehicle stopped
+        there for good."""
+        if self.crashed:
+            return
+        self._rules_acc_mps2 = self.rules_acceleration()
+        self.follow_road()
+        if self.enable_lane_change:
+            self.change_lane_policy()
+        steering = np.clip(self.steering_control(self.target_lane_index),
+                           -self.MAX_STEERING_ANGLE, self.MAX_STEERING_ANGLE)
+        acc = np.inf
+        for lane_index in dict.fromkeys((self.lane_index, self.target_lane_index)):
+            front, gap_m, _, _ = neighbours_with_gaps(self.road, self, lane_index)
+            acc = min(acc, self.acceleration(self, front, gap_m=gap_m))
+        acc = np.clip(acc, -self.ACC_MAX, self.ACC_MAX)
+        Vehicle.act(self, {"steering": float(steering), "acceleration": float(acc)})
 
     def step(self, dt: float) -> None:
         # IDM asks for braking even at standstill; stock vehicles then roll backwards
@@ -93,8 +109,15 @@ class TrafficVehicle(IDMVehicle):
             self.route[0] = (*self.route[0][:2], None)
         return self
 
-    def acceleration(self, ego_vehicle, front_vehicle=None, rear_vehicle=None) -> float:
-        acc = super().acceleration(ego_vehicle, front_vehicle, rear_vehicle)
+    def acceleration(self, ego_vehicle, front_vehicle=None, rear_vehicle=None,
+                     gap_m: float | None = None) -> float:
+        """Stock IDM; ``gap_m`` (centre to centre) replaces the stock gap, measured along
+        ``ego_vehicle``'s current lane, when the caller measured it along the right lane."""
+        if front_vehicle is not None and gap_m is not None:
+            acc = super().acceleration(ego_vehicle) - self.COMFORT_ACC_MAX * (
+                self.desired_gap(ego_vehicle, front_vehicle) / utils.not_zero(gap_m)) ** 2
+        else:
+            acc = super().acceleration(ego_vehicle, front_vehicle, rear_vehicle)
         if ego_vehicle is self:
             acc = min(acc, self._rules_acc_mps2)
         return acc
@@ -158,11 +181,25 @@ class TrafficVehicle(IDMVehicle):
             gap_m = start_m - self.LENGTH / 2
             if v_mps**2 / (2 * max(gap_m, 0.05)) > -self.COMFORT_ACC_MIN:
                 return np.inf  # too late to stop comfortably: committed
-            t_me_s = start_m / max(v_mps, 1.0)
+            v_top_mps = next_lane.speed_limit or self.target_speed
+            t_me_s = self._reach_time_s(start_m, v_mps, v_top_mps)
             if self._priority_traffic_due(next_index, t_me_s + self.YIELD_GAP_S):
                 return self._stop_acceleration(gap_m, v_mps)
             return np.inf
         return np.inf
+
+    def _reach_time_s(self, distance_m: float, v_mps: float, v_top_mps: float) -> float:
+        """Time to drive ``distance_m`` from ``v_mps``, speeding up at ``COMFORT_ACC_MAX`` to
+        at most ``max(v_mps, v_top_mps)``. A vehicle waiting at the give-way line reaches the
+        ring in ~2 s; distance / max(speed, 1 m/s) said ~4 s, so with ``YIELD_GAP_S`` it
+        waited for any ring car due within 6.6 s and stood at the line for 5 s and more."""
+        a_mps2 = self.COMFORT_ACC_MAX
+        v_top_mps = max(v_mps, v_top_mps, 0.1)
+        distance_m = max(distance_m, 0.0)
+        speedup_m = (v_top_mps**2 - v_mps**2) / (2 * a_mps2)
+        if distance_m <= speedup_m:
+            return (np.sqrt(v_mps**2 + 2 * a_mps2 * distance_m) - v_mps) / a_mps2
+        return (v_top_mps - v_mps) / a_mps2 + (distance_m - speedup_m) / v_top_mps
 
     def _priority_traffic_due(self, merge_index: LaneIndex, within_s: float) -> bool:
         """Is anyone else heading into road ``merge_index[:2]`` due within ``within_s``?"""

@@ -43,8 +43,10 @@ class SignalizedIntersectionEnv(ChauffeurEnv):
             "approach_limit_mps": 12.0, "straight_limit_mps": 11.0,
             "right_turn_limit_mps": 5.0, "left_turn_limit_mps": 6.5,
             "initial_vehicles": 8, "spawn_probability": 0.03,
-            # a 44 s signal cycle: a queue can take two of them
-            "duration_s": 70.0, "show_trajectories": False,
+            # a 44 s signal cycle, and a queue can take two greens to clear: the expert needed
+            # up to 86 s over seeds 0..59, with or without the closed-loop warm-up (which
+            # starts it 40 m further back); 70 s cut the suite's seed 15 off at the stop line
+            "duration_s": 90.0, "show_trajectories": False,
         })
         return config
 
