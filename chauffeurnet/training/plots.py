@@ -57,10 +57,15 @@ def plot_training_curves(metrics_csv: str | os.PathLike, out_png: str | os.PathL
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    return save_figure(fig, out_png, dpi=110)
+
+
+def save_figure(fig: plt.Figure, out_png: str | os.PathLike, dpi: int) -> Path:
+    """Save to a temporary name beside ``out_png``, close the figure, rename into place."""
     out = Path(out_png)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110)
+    fig.savefig(tmp, dpi=dpi)
     plt.close(fig)
     os.replace(tmp, out)
     return out

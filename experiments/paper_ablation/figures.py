@@ -3,7 +3,6 @@ loop L2 error per waypoint, clean and perturbed, beside constant velocity)."""
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -13,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # after use("Agg"): no display here
 from matplotlib.patches import Patch
 
+from chauffeurnet.training.plots import save_figure
 from experiments.paper_ablation.paper import FIGURE7_LABELS, MODELS, PAPER_SCENARIOS, model_title
 from experiments.paper_ablation.tables import Figure7Entry
 
@@ -25,15 +25,6 @@ MODEL_COLOURS = dict(zip(MODELS, ("tab:blue", "tab:orange", "tab:green", "tab:re
                                   "tab:purple"), strict=True))
 MODEL_MARKERS = dict(zip(MODELS, ("o", "^", "v", "D", "P"), strict=True))
 WAYPOINTS = 10
-
-
-def _save(fig: plt.Figure, out_png: Path) -> Path:
-    out_png.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_png.with_name(f".{out_png.stem}.tmp.png")
-    fig.savefig(tmp, dpi=120)
-    plt.close(fig)
-    os.replace(tmp, out_png)
-    return out_png
 
 
 def _stack(entry: Figure7Entry, ours: bool) -> list[tuple[str, float]]:
@@ -89,7 +80,7 @@ def figure7_chart(entries: list[Figure7Entry], out_png: Path) -> Path:
     fig.suptitle("Closed loop (Figure 7): ours beside the paper's, percent of the episodes "
                  "of each scenario (the paper: 20 variations)")
     fig.tight_layout(rect=(0, 0.06, 1, 1))
-    return _save(fig, out_png)
+    return save_figure(fig, out_png, dpi=120)
 
 
 def figure8_plot(open_loop: Mapping[str, Mapping[str, Mapping[str, float]]],
@@ -122,4 +113,4 @@ def figure8_plot(open_loop: Mapping[str, Mapping[str, Mapping[str, float]]],
         ax.legend(fontsize=9)
     fig.suptitle("Open loop (Figure 8): error of each predicted waypoint")
     fig.tight_layout()
-    return _save(fig, out_png)
+    return save_figure(fig, out_png, dpi=120)
