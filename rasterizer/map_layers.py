@@ -1,7 +1,7 @@
 """The static map layers: what each pixel of the road shows, drawn from a MapData.
 
 Layers (uint8, one image each, ``MAP_LAYERS`` order):
-- ``roadmap_r``: lane boundaries, solid 255, dashed 128 (``LINE_WIDTH_PX`` wide).
+- ``roadmap_r``: lane boundaries, solid 255, dashed 128 (``LINE_WIDTH_PX``, ~3 px).
 - ``roadmap_g``: lane centre lines 128 (``LINE_WIDTH_PX``), stop lines 255 (``STOP_LINE_WIDTH_M``).
 - ``roadmap_b``: drivable area (every lane's surface) 255; also the road-mask target.
 - ``speed_limit``: lane surfaces at round(255 * limit / ``SPEED_FULL_SCALE_MPS``), clipped to
@@ -28,8 +28,11 @@ STOP_LINE = 255
 DRIVABLE = 255
 SPEED_FULL_SCALE_MPS = 40.0  # drawn as 255; 144 km/h is above every limit highway-env uses
 STOP_LINE_WIDTH_M = 0.4
-# Lines are 2 px wide bands, not 1 px Bresenham lines: a 1 px diagonal line is only 0.7 px
-# thick across, and sampling the tiles into a turned view with nearest neighbour breaks it up.
+# Lines are bands, not 1 px Bresenham lines: a 1 px diagonal line is only 0.7 px thick across,
+# and sampling the tiles into a turned view with nearest neighbour breaks it up. This is
+# OpenCV's thickness: with sub-pixel (fixed-point) coordinates, thickness 2 paints a band
+# about 3 px across (2.8-3.1 px of area per px of length, measured at 0-45 deg), 1.2 m at the
+# cpu preset, centred on the line to within half a pixel.
 LINE_WIDTH_PX = 2
 MAX_LIGHTS = 255  # light ids must fit the uint8 layer
 
