@@ -1,6 +1,6 @@
-# python -m chauffeurnet.baselines.carracing collect|train|evaluate [key=value ...]
+# python -m chauffeurnet.baselines.carracing collect|train|dagger|evaluate [key=value ...]
 # The end-to-end behavioural-cloning baseline on Gymnasium's CarRacing-v3 (pip install -e .[carracing]).
-command: ???  # set by the first argument: collect, train or evaluate
+command: ???  # set by the first argument: collect, train, dagger or evaluate
 threads: 1  # torch CPU threads: the machine is shared
 progress: true
 
@@ -24,6 +24,25 @@ train:
   batch_size: 64
   seed: 0
   checkpoint: data/carracing/bc.pt
+
+# DAgger: the clone drives new tracks (the expert's key played with chance beta per step), the
+# expert labels every frame, the pairs join the previous data and the clone is retrained.
+# Iteration 0 is the collect + train output above. Resumes from out_dir/state.json.
+dagger:
+  iterations: 4
+  episodes_per_iteration: 20
+  base_seed: 1000  # rollout tracks 1000.. (disjoint from collect's and evaluate's seeds)
+  beta_initial: 0.5  # iteration i plays the expert with chance beta_initial * beta_decay^(i-1)
+  beta_decay: 0.5
+  epochs: 5  # per iteration
+  warm_start: true  # each iteration continues training the previous clone
+  accelerate_drop: ${train.accelerate_drop}
+  braking_repeat: ${train.braking_repeat}
+  max_steps: null  # per rollout; null is CarRacing's 1000
+  init_data: ${collect.out}
+  init_checkpoint: ${train.checkpoint}
+  out_dir: data/carracing/dagger
+  checkpoint: data/carracing/bc_dagger.pt  # the latest iteration's clone
 
 evaluate:
   driver: clone  # clone | expert

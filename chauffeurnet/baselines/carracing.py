@@ -1,6 +1,7 @@
-"""``python -m chauffeurnet.baselines.carracing collect|train|evaluate [key=value ...]``.
+"""``python -m chauffeurnet.baselines.carracing collect|train|dagger|evaluate [key=value ...]``.
 
-Config: conf/baseline_carracing.yaml. Each command calls one function of carracing_pipeline.
+Config: conf/baseline_carracing.yaml. Each command calls one function of carracing_pipeline
+(dagger: of carracing_dagger).
 """
 
 from __future__ import annotations
@@ -14,9 +15,10 @@ import torch
 from hydra.utils import to_absolute_path
 from omegaconf import DictConfig
 
+from chauffeurnet.baselines import carracing_dagger as dagger
 from chauffeurnet.baselines import carracing_pipeline as pipeline
 
-COMMANDS = ("collect", "train", "evaluate")
+COMMANDS = ("collect", "train", "dagger", "evaluate")
 
 
 def _path(p: str | None) -> Path | None:
@@ -28,20 +30,54 @@ def run(cfg: DictConfig) -> dict:
     torch.set_num_threads(int(cfg.threads))
     if cfg.command == "collect":
         c = cfg.collect
-        return pipeline.collect_demonstrations(_path(c.out), c.episodes, c.base_seed,
-                                               c.noise_rate, c.noise_max_steps,
-                                               progress=cfg.progress)
+        return pipeline.collect_demonstrations(
+            _path(c.out),
+            c.episodes,
+            c.base_seed,
+            c.noise_rate,
+            c.noise_max_steps,
+            progress=cfg.progress,
+        )
     if cfg.command == "train":
         t = cfg.train
         return pipeline.train_from_file(
-            _path(t.data), _path(t.checkpoint), accelerate_drop=t.accelerate_drop,
-            braking_repeat=t.braking_repeat, train_fraction=t.train_fraction, epochs=t.epochs,
-            batch_size=t.batch_size, seed=t.seed, progress=cfg.progress)
+            _path(t.data),
+            _path(t.checkpoint),
+            accelerate_drop=t.accelerate_drop,
+            braking_repeat=t.braking_repeat,
+            train_fraction=t.train_fraction,
+            epochs=t.epochs,
+            batch_size=t.batch_size,
+            seed=t.seed,
+            progress=cfg.progress,
+        )
+    if cfg.command == "dagger":
+        d, t, e = cfg.dagger, cfg.train, cfg.evaluate
+        settings = dagger.DaggerSettings(
+            iterations=d.iterations,
+            episodes_per_iteration=d.episodes_per_iteration,
+            base_seed=d.base_seed,
+            beta_initial=d.beta_initial,
+            beta_decay=d.beta_decay,
+            epochs=d.epochs,
+            warm_start=d.warm_start,
+            init_data=str(_path(d.init_data)),
+            init_checkpoint=str(_path(d.init_checkpoint)),
+            out_dir=str(_path(d.out_dir)),
+            checkpoint=str(_path(d.checkpoint)),
+            max_steps=d.max_steps,
+        )
+        options = dagger.TrainOptions(
+            d.accelerate_drop, d.braking_repeat, t.train_fraction, t.batch_size, t.seed
+        )
+        held_out = range(e.base_seed, e.base_seed + e.episodes)
+        return dagger.run_dagger(settings, options, held_out, progress=cfg.progress)
     if cfg.command == "evaluate":
         e = cfg.evaluate
         seeds = list(range(e.base_seed, e.base_seed + e.episodes))
-        summary = pipeline.evaluate(e.driver, seeds, _path(e.checkpoint), _path(e.video),
-                                    progress=cfg.progress)
+        summary = pipeline.evaluate(
+            e.driver, seeds, _path(e.checkpoint), _path(e.video), progress=cfg.progress
+        )
         if e.report is not None:
             report = _path(e.report)
             report.parent.mkdir(parents=True, exist_ok=True)
@@ -60,8 +96,10 @@ def _hydra_main(cfg: DictConfig) -> None:
 def main() -> None:
     """The first argument picks the command; the rest are Hydra overrides."""
     if len(sys.argv) < 2 or sys.argv[1] not in COMMANDS:
-        sys.exit(f"usage: python -m chauffeurnet.baselines.carracing {{{'|'.join(COMMANDS)}}} "
-                 "[key=value ...]")
+        sys.exit(
+            f"usage: python -m chauffeurnet.baselines.carracing {{{'|'.join(COMMANDS)}}} "
+            "[key=value ...]"
+        )
     sys.argv = [sys.argv[0], f"command={sys.argv[1]}", *sys.argv[2:]]
     _hydra_main()
 

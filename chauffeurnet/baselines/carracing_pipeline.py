@@ -14,6 +14,7 @@ from chauffeurnet.baselines.carracing_play import (
     clone_driver,
     expert_driver,
     make_env,
+    print_episode,
     run_episode,
     summarize,
     write_video,
@@ -29,9 +30,14 @@ from chauffeurnet.baselines.trainer import (
 )
 
 
-def collect_demonstrations(out_path: str | Path, episodes: int, base_seed: int,
-                           noise_rate: float = 0.0, noise_max_steps: int = 1,
-                           progress: bool = True) -> dict:
+def collect_demonstrations(
+    out_path: str | Path,
+    episodes: int,
+    base_seed: int,
+    noise_rate: float = 0.0,
+    noise_max_steps: int = 1,
+    progress: bool = True,
+) -> dict:
     """The expert drives seeds base_seed.. base_seed+episodes-1; all pairs go to one file.
 
     With noise_rate > 0 the played keys are perturbed (KeyNoise, seeded per track) and the
@@ -48,8 +54,7 @@ def collect_demonstrations(out_path: str | Path, episodes: int, base_seed: int,
         r = run_episode(env, driver, seed, record=True, noise=noise)
         results.append(r)
         if progress:
-            print(f"seed {seed}: reward {r.reward:.1f} in {r.steps} steps, tiles "
-                  f"{r.tiles_visited}/{r.tiles_total}", flush=True)
+            print_episode(r)
     env.close()
     frames = np.concatenate([r.frames for r in results])
     actions = np.concatenate([r.actions for r in results])
@@ -60,8 +65,9 @@ def collect_demonstrations(out_path: str | Path, episodes: int, base_seed: int,
     return summary
 
 
-def read_training_set(path: str | Path, accelerate_drop: float, braking_repeat: int,
-                      train_fraction: float, seed: int):
+def read_training_set(
+    path: str | Path, accelerate_drop: float, braking_repeat: int, train_fraction: float, seed: int
+):
     """(train frames, train labels, val frames, val labels, class counts before balancing)."""
     frames, actions = load_demonstrations(path)
     labels = action_to_class(actions)
@@ -69,26 +75,47 @@ def read_training_set(path: str | Path, accelerate_drop: float, braking_repeat: 
     idx = balance_classes(labels, accelerate_drop, braking_repeat, np.random.default_rng(seed))
     train_idx, val_idx = split_in_time(len(idx), train_fraction)
     x = preprocess_frames(frames)  # [T, 1, 84, 84]: once per frame, before the repeats
-    return (x[idx[train_idx]], labels[idx[train_idx]], x[idx[val_idx]], labels[idx[val_idx]],
-            counts)
+    return (
+        x[idx[train_idx]],
+        labels[idx[train_idx]],
+        x[idx[val_idx]],
+        labels[idx[val_idx]],
+        counts,
+    )
 
 
-def train_from_file(data_path: str | Path, checkpoint_path: str | Path, *, accelerate_drop: float,
-                    braking_repeat: int, train_fraction: float, epochs: int, batch_size: int,
-                    seed: int, progress: bool = True) -> dict:
-    """Trains the classifier on a demonstration file and writes a checkpoint."""
+def train_from_file(
+    data_path: str | Path,
+    checkpoint_path: str | Path,
+    *,
+    accelerate_drop: float,
+    braking_repeat: int,
+    train_fraction: float,
+    epochs: int,
+    batch_size: int,
+    seed: int,
+    init_checkpoint: str | Path | None = None,
+    progress: bool = True,
+) -> dict:
+    """Trains the classifier on a demonstration file and writes a checkpoint; with
+    `init_checkpoint` it starts from those weights (DAgger's warm start), else from scratch."""
     t0 = time.perf_counter()
-    xt, yt, xv, yv, counts = read_training_set(data_path, accelerate_drop, braking_repeat,
-                                               train_fraction, seed)
+    xt, yt, xv, yv, counts = read_training_set(
+        data_path, accelerate_drop, braking_repeat, train_fraction, seed
+    )
     if progress:
-        print("classes before balancing: "
-              + ", ".join(f"{n} {c}" for n, c in zip(CLASS_NAMES, counts, strict=True)))
+        print(
+            "classes before balancing: "
+            + ", ".join(f"{n} {c}" for n, c in zip(CLASS_NAMES, counts, strict=True))
+        )
         print(f"after balancing: {len(yt)} train, {len(yv)} validation samples", flush=True)
 
     log = print_epoch if progress else None
-    result = train_classifier(xt, yt, xv, yv, epochs, batch_size, seed, log)
+    init_model = None if init_checkpoint is None else load_checkpoint(init_checkpoint)[0]
+    result = train_classifier(xt, yt, xv, yv, epochs, batch_size, seed, log, init_model)
     meta = {
         "data": str(data_path),
+        "init_checkpoint": None if init_checkpoint is None else str(init_checkpoint),
         "accelerate_drop": accelerate_drop,
         "braking_repeat": braking_repeat,
         "train_fraction": train_fraction,
@@ -99,12 +126,22 @@ def train_from_file(data_path: str | Path, checkpoint_path: str | Path, *, accel
         "history": [vars(s) for s in result.history],
     }
     save_checkpoint(checkpoint_path, result.model, meta)
-    return {"history": meta["history"], "train_samples": len(yt), "val_samples": len(yv),
-            "wall_s": time.perf_counter() - t0}
+    return {
+        "history": meta["history"],
+        "train_samples": len(yt),
+        "val_samples": len(yv),
+        "class_counts": meta["class_counts"],
+        "wall_s": time.perf_counter() - t0,
+    }
 
 
-def evaluate(driver_name: str, seeds: list[int], checkpoint_path: str | Path | None = None,
-             video_path: str | Path | None = None, progress: bool = True) -> dict:
+def evaluate(
+    driver_name: str,
+    seeds: list[int],
+    checkpoint_path: str | Path | None = None,
+    video_path: str | Path | None = None,
+    progress: bool = True,
+) -> dict:
     """Reward mean/std and full-lap share of 'clone' or 'expert' over seeds; GIF of a lap.
 
     The video replays the first seed whose lap was full (the drivers are deterministic).
@@ -124,8 +161,7 @@ def evaluate(driver_name: str, seeds: list[int], checkpoint_path: str | Path | N
         r = run_episode(env, driver, seed)
         results.append(r)
         if progress:
-            print(f"seed {seed}: reward {r.reward:.1f} in {r.steps} steps, tiles "
-                  f"{r.tiles_visited}/{r.tiles_total}", flush=True)
+            print_episode(r)
     env.close()
     summary = summarize(results)
     summary["driver"] = driver_name
@@ -136,6 +172,9 @@ def evaluate(driver_name: str, seeds: list[int], checkpoint_path: str | Path | N
         replay = run_episode(video_env, driver, lap.seed, video=True)
         video_env.close()
         write_video(video_path, replay.video)
-        summary["video"] = {"path": str(video_path), "seed": lap.seed,
-                            "reward": round(replay.reward, 1)}
+        summary["video"] = {
+            "path": str(video_path),
+            "seed": lap.seed,
+            "reward": round(replay.reward, 1),
+        }
     return summary

@@ -47,8 +47,9 @@ class EpisodeResult:
 def make_env(render_video: bool = False, max_steps: int | None = None) -> gym.Env:
     """CarRacing with its registered time limit (1000 steps) unless `max_steps` is given;
     rgb_array rendering only for videos."""
-    return gym.make(ENV_ID, render_mode="rgb_array" if render_video else None,
-                    max_episode_steps=max_steps)
+    return gym.make(
+        ENV_ID, render_mode="rgb_array" if render_video else None, max_episode_steps=max_steps
+    )
 
 
 def expert_driver() -> Driver:
@@ -93,8 +94,9 @@ class KeyNoise:
 
     def __init__(self, rate: float, max_steps: int, seed: int) -> None:
         if not 0.0 <= rate < 1.0 or max_steps < 1:
-            raise ValueError(f"noise rate must be in [0, 1) and steps >= 1, got {rate}, "
-                             f"{max_steps}")
+            raise ValueError(
+                f"noise rate must be in [0, 1) and steps >= 1, got {rate}, {max_steps}"
+            )
         self.rate, self.max_steps = rate, max_steps
         self._rng = np.random.default_rng(seed)
         self._left, self._key = 0, 0
@@ -110,10 +112,18 @@ class KeyNoise:
         return self._key
 
 
-def run_episode(env: gym.Env, driver: Driver, seed: int, record: bool = False,
-                video: bool = False, noise: KeyNoise | None = None) -> EpisodeResult:
+def run_episode(
+    env: gym.Env,
+    driver: Driver,
+    seed: int,
+    record: bool = False,
+    video: bool = False,
+    noise: KeyNoise | None = None,
+    player: Driver | None = None,
+) -> EpisodeResult:
     """One seeded track; `record` keeps (frame, driver's key combination) pairs, `video` keeps
-    renders; `noise` changes the played keys, never the recorded ones."""
+    renders; `noise` changes the played keys, never the recorded ones. With a `player`, the
+    player's keys are played and `driver` only labels the frames it reaches (DAgger)."""
     frame, _ = env.reset(seed=seed)
     frames, keys, renders = [], [], []
     total, steps = 0.0, 0
@@ -122,7 +132,9 @@ def run_episode(env: gym.Env, driver: Driver, seed: int, record: bool = False,
         if record:
             frames.append(frame)
             keys.append(CLASS_ACTIONS[label])
-        played = label if noise is None else noise(label)
+        played = label if player is None else player(env, frame)
+        if noise is not None:
+            played = noise(played)
         frame, reward, terminated, truncated, _ = env.step(class_to_action(played))
         if video:
             renders.append(env.render())
@@ -143,6 +155,15 @@ def run_episode(env: gym.Env, driver: Driver, seed: int, record: bool = False,
     )
 
 
+def print_episode(r: EpisodeResult) -> None:
+    """The one-line progress report of an episode."""
+    print(
+        f"seed {r.seed}: reward {r.reward:.1f} in {r.steps} steps, tiles "
+        f"{r.tiles_visited}/{r.tiles_total}",
+        flush=True,
+    )
+
+
 def summarize(results: list[EpisodeResult]) -> dict:
     """Mean and std of the reward, share of full laps, per-seed rows."""
     rewards = np.array([r.reward for r in results])
@@ -152,8 +173,12 @@ def summarize(results: list[EpisodeResult]) -> dict:
         "reward_std": float(rewards.std()),
         "full_lap_share": float(np.mean([r.full_lap for r in results])),
         "per_seed": [
-            {"seed": r.seed, "reward": round(r.reward, 1), "steps": r.steps,
-             "tiles": f"{r.tiles_visited}/{r.tiles_total}"}
+            {
+                "seed": r.seed,
+                "reward": round(r.reward, 1),
+                "steps": r.steps,
+                "tiles": f"{r.tiles_visited}/{r.tiles_total}",
+            }
             for r in results
         ],
     }

@@ -35,8 +35,11 @@ class TrainResult:
 
 def print_epoch(s: EpochStats) -> None:
     """The one-line progress report of an epoch (a ``log`` for ``train_classifier``)."""
-    print(f"epoch {s.epoch:3d} train loss {s.train_loss:.4f} val loss {s.val_loss:.4f} "
-          f"val acc {s.val_accuracy:.3f} ({s.wall_s:.1f} s)", flush=True)
+    print(
+        f"epoch {s.epoch:3d} train loss {s.train_loss:.4f} val loss {s.val_loss:.4f} "
+        f"val acc {s.val_accuracy:.3f} ({s.wall_s:.1f} s)",
+        flush=True,
+    )
 
 
 def _check(frames: np.ndarray, labels: np.ndarray, name: str) -> None:
@@ -49,14 +52,15 @@ def _check(frames: np.ndarray, labels: np.ndarray, name: str) -> None:
 
 
 @torch.no_grad()
-def evaluate_classifier(model: nn.Module, frames: np.ndarray, labels: np.ndarray,
-                        batch_size: int = 512) -> tuple[float, float]:
+def evaluate_classifier(
+    model: nn.Module, frames: np.ndarray, labels: np.ndarray, batch_size: int = 512
+) -> tuple[float, float]:
     """(mean cross-entropy, accuracy) of model on frames [N, 1, 84, 84] and labels [N]."""
     model.eval()
     loss_sum, correct = 0.0, 0
     for i in range(0, len(frames), batch_size):
-        x = torch.from_numpy(frames[i:i + batch_size])
-        y = torch.from_numpy(labels[i:i + batch_size])
+        x = torch.from_numpy(frames[i : i + batch_size])
+        y = torch.from_numpy(labels[i : i + batch_size])
         logits = model(x)
         loss_sum += float(nn.functional.cross_entropy(logits, y, reduction="sum"))
         correct += int((logits.argmax(1) == y).sum())
@@ -73,21 +77,24 @@ def train_classifier(
     batch_size: int,
     seed: int,
     log: Callable[[EpochStats], None] | None = None,
+    init_model: BCNet | None = None,
 ) -> TrainResult:
     """Cross-entropy and Adam (default settings), shuffled mini-batches; deterministic per seed.
 
-    frames [N, 1, 84, 84] float32 in [0, 1], labels [N] int64 class indices.
+    frames [N, 1, 84, 84] float32 in [0, 1], labels [N] int64 class indices. `init_model`
+    warm-starts from its weights (it is trained in place); otherwise a fresh net.
     """
     train_labels = np.asarray(train_labels, dtype=np.int64)
     val_labels = np.asarray(val_labels, dtype=np.int64)
     _check(train_frames, train_labels, "train")
     _check(val_frames, val_labels, "validation")
     if epochs < 1 or batch_size < 2:
-        raise ValueError(f"need epochs >= 1 and batch_size >= 2 (batch norm), got {epochs}, "
-                         f"{batch_size}")
+        raise ValueError(
+            f"need epochs >= 1 and batch_size >= 2 (batch norm), got {epochs}, {batch_size}"
+        )
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    model = BCNet()
+    model = BCNet() if init_model is None else init_model
     optimiser = torch.optim.Adam(model.parameters())
     result = TrainResult(model)
     n = len(train_frames)
@@ -107,8 +114,11 @@ def train_classifier(
             optimiser.step()
             loss_sum += loss.item() * len(idx)
             seen += len(idx)
-        val_loss, val_acc = (evaluate_classifier(model, val_frames, val_labels)
-                             if len(val_frames) else (float("nan"), float("nan")))
+        val_loss, val_acc = (
+            evaluate_classifier(model, val_frames, val_labels)
+            if len(val_frames)
+            else (float("nan"), float("nan"))
+        )
         stats = EpochStats(epoch, loss_sum / seen, val_loss, val_acc, time.perf_counter() - t0)
         result.history.append(stats)
         if log is not None:
