@@ -1,15 +1,20 @@
 """Training curves from a run's metrics.csv: loss terms, and open-loop L2 against constant
 velocity on clean and perturbed validation data.
 
-    python -m chauffeurnet.training.plots runs/m2_cpu/metrics.csv curves.png
+    python -m chauffeurnet.training.plots runs/m2_cpu/metrics.csv curves.png [--title T]
+    python -m chauffeurnet.training.plots runs/m0/metrics.csv runs/m0_more/metrics.csv curves.png
+
+Several CSVs are one model trained in stages (a run started with ``init_from`` the one before):
+each stage's steps continue the previous stage's last step, and a dotted line marks each start.
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 import math
 import os
-import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -27,12 +32,29 @@ def _series(rows: list[dict[str, str]], key: str) -> tuple[list[int], list[float
     return [s for s, _ in points], [v for _, v in points]
 
 
-def plot_training_curves(metrics_csv: str | os.PathLike, out_png: str | os.PathLike,
-                         title: str = "") -> Path:
-    with open(metrics_csv) as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        raise ValueError(f"{metrics_csv} holds no rows")
+def read_stages(metrics_csvs: Sequence[str | os.PathLike]) -> tuple[list[dict], list[int]]:
+    """Rows of each stage's CSV with "step" counted from the first stage's start, and the step
+    at which each later stage starts."""
+    rows: list[dict[str, str]] = []
+    starts: list[int] = []
+    offset = 0
+    for k, path in enumerate(metrics_csvs):
+        with open(path) as f:
+            stage = list(csv.DictReader(f))
+        if not stage:
+            raise ValueError(f"{path} holds no rows")
+        if k:
+            starts.append(offset)
+        rows += [{**r, "step": str(int(r["step"]) + offset)} for r in stage]
+        offset += max(int(r["step"]) for r in stage)
+    return rows, starts
+
+
+def plot_training_curves(metrics_csv: str | os.PathLike | Sequence[str | os.PathLike],
+                         out_png: str | os.PathLike, title: str = "") -> Path:
+    """``metrics_csv``: one run's CSV, or the CSVs of its stages in order (see the module)."""
+    stages = [metrics_csv] if isinstance(metrics_csv, (str, os.PathLike)) else list(metrics_csv)
+    rows, starts = read_stages(stages)
     fig, (ax_loss, ax_l2) = plt.subplots(1, 2, figsize=(12, 4.5))
     for term in LOSS_TERMS:
         steps, values = _series(rows, f"train/{term}")
@@ -54,6 +76,9 @@ def plot_training_curves(metrics_csv: str | os.PathLike, out_png: str | os.PathL
     ax_l2.set_title("open-loop validation error")
     ax_l2.legend(fontsize=8)
     ax_l2.set_ylim(bottom=0)
+    for start in starts:
+        for ax in (ax_loss, ax_l2):
+            ax.axvline(start, color="black", ls=":", lw=1)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
@@ -71,7 +96,14 @@ def save_figure(fig: plt.Figure, out_png: str | os.PathLike, dpi: int) -> Path:
     return out
 
 
+def main() -> None:
+    parser = argparse.ArgumentParser(description="training curves of a run (or of its stages)")
+    parser.add_argument("metrics_csv", nargs="+", type=Path, help="one CSV per stage, in order")
+    parser.add_argument("out_png", type=Path)
+    parser.add_argument("--title", default="")
+    args = parser.parse_args()
+    print(plot_training_curves(args.metrics_csv, args.out_png, args.title))
+
+
 if __name__ == "__main__":
-    if len(sys.argv) not in (3, 4):
-        raise SystemExit("usage: python -m chauffeurnet.training.plots METRICS_CSV OUT_PNG [TITLE]")
-    print(plot_training_curves(*sys.argv[1:]))
+    main()
