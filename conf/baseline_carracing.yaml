@@ -23,6 +23,7 @@ train:
   epochs: 20
   batch_size: 64
   seed: 0
+  init_checkpoint: null  # a checkpoint to continue training from (warm start); null: from scratch
   checkpoint: data/carracing/bc.pt
 
 # DAgger: the clone drives new tracks (the expert's key played with chance beta per step), the

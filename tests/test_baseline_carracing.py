@@ -64,8 +64,9 @@ def test_mapping_rejects_bad_input():
 
 
 def test_balancing_drops_accelerate_and_repeats_braking():
-    labels = np.array([ACCELERATE] * 1000 + [BRAKE] * 10 + [LEFT_BRAKE] * 5 + [RIGHT] * 20
-                      + [COAST] * 7)
+    labels = np.array(
+        [ACCELERATE] * 1000 + [BRAKE] * 10 + [LEFT_BRAKE] * 5 + [RIGHT] * 20 + [COAST] * 7
+    )
     rng = np.random.default_rng(0)
     idx = balance_classes(labels, accelerate_drop=0.75, braking_repeat=3, rng=rng)
     counts = np.bincount(labels[idx], minlength=NUM_CLASSES)
@@ -114,7 +115,10 @@ def test_network_shapes_and_layers():
     assert net.features[:-2](torch.zeros(1, 1, 84, 84)).shape == (1, 64 * 7 * 7)
     convs = [m for m in net.modules() if isinstance(m, torch.nn.Conv2d)]
     assert [(c.out_channels, c.kernel_size, c.stride) for c in convs] == [
-        (32, (8, 8), (4, 4)), (64, (4, 4), (2, 2)), (64, (3, 3), (1, 1))]
+        (32, (8, 8), (4, 4)),
+        (64, (4, 4), (2, 2)),
+        (64, (3, 3), (1, 1)),
+    ]
 
 
 def test_demonstration_file_round_trip_and_bad_files(tmp_path):
@@ -145,7 +149,7 @@ def _synthetic_set(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     labels = rng.integers(0, NUM_CLASSES, n)
     frames = rng.uniform(0.0, 0.2, (n, 1, 84, 84)).astype(np.float32)
     for i, c in enumerate(labels):
-        frames[i, 0, 30:54, 12 * c:12 * c + 12] = 1.0
+        frames[i, 0, 30:54, 12 * c : 12 * c + 12] = 1.0
     return frames, labels
 
 
@@ -173,14 +177,39 @@ def test_train_command_writes_a_loadable_checkpoint(tmp_path):
     save_demonstrations(data, frames, CLASS_ACTIONS[labels])
     ckpt = tmp_path / "bc.pt"
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base=None):
-        cfg = compose("baseline_carracing", overrides=[
-            "command=train", f"train.data={data}", f"train.checkpoint={ckpt}",
-            "train.epochs=1", "train.batch_size=8", "progress=false"])
+        cfg = compose(
+            "baseline_carracing",
+            overrides=[
+                "command=train",
+                f"train.data={data}",
+                f"train.checkpoint={ckpt}",
+                "train.epochs=1",
+                "train.batch_size=8",
+                "progress=false",
+            ],
+        )
         summary = run(cfg)
+        warm = tmp_path / "warm.pt"
+        run(
+            compose(
+                "baseline_carracing",
+                overrides=[
+                    "command=train",
+                    f"train.data={data}",
+                    f"train.checkpoint={warm}",
+                    f"train.init_checkpoint={ckpt}",
+                    "train.epochs=1",
+                    "train.batch_size=8",
+                    "progress=false",
+                ],
+            )
+        )
         missing = compose("baseline_carracing")
     assert summary["train_samples"] + summary["val_samples"] >= len(labels)
     model, meta = load_checkpoint(ckpt)
     assert meta["braking_repeat"] == cfg.train.braking_repeat
+    assert meta["init_checkpoint"] is None
+    assert load_checkpoint(warm)[1]["init_checkpoint"] == str(ckpt)
     assert model(torch.zeros(2, 1, 84, 84)).shape == (2, NUM_CLASSES)
     from omegaconf.errors import MissingMandatoryValue
 

@@ -49,6 +49,7 @@ def run(cfg: DictConfig) -> dict:
             epochs=t.epochs,
             batch_size=t.batch_size,
             seed=t.seed,
+            init_checkpoint=_path(t.init_checkpoint),
             progress=cfg.progress,
         )
     if cfg.command == "dagger":
