@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from chauffeurnet.planning.controller import (
+    ControllerConfig,
     PurePursuitController,
     lookahead_point,
     planned_speed,
@@ -22,20 +23,22 @@ def bicycle_step(state, steering_rad, acceleration, dt, length_m=5.0):
     return np.array([x, y, h, v + acceleration * dt])
 
 
-def circle_plan(state, radius_m, speed_mps, steps=10, dt_s=0.2):
-    """The next 2 s along a left-turning circle centred at (0, radius), from the nearest point."""
+def circle_plan(state, radius_m, speed_mps, steps=10, dt_s=0.2, length_m=5.0):
+    """The next 2 s of a car whose centre drives a left-turning circle centred at (0, radius),
+    from the nearest point: centre positions, and body headings (the path's tangent minus the
+    slip angle beta of that circle), as a logged expert or a trained model plans them."""
     angle = np.arctan2(state[0], radius_m - state[1])
     future = angle + speed_mps * dt_s * np.arange(1, steps + 1) / radius_m
     world = np.stack([radius_m * np.sin(future), radius_m - radius_m * np.cos(future)], 1)
     c, s = np.cos(state[2]), np.sin(state[2])
     d = world - state[:2]
     local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], 1)
-    return Plan(local, future - state[2], np.full(steps, speed_mps), dt_s)
+    beta = np.arctan(length_m / 2 / np.sqrt(radius_m**2 - (length_m / 2) ** 2))
+    return Plan(local, future - beta - state[2], np.full(steps, speed_mps), dt_s)
 
 
-@pytest.mark.parametrize("radius_m,speed_mps", [(30.0, 8.0), (60.0, 15.0), (150.0, 25.0)])
-def test_tracks_a_curve_within_0p3_m(radius_m, speed_mps):
-    controller = PurePursuitController()
+def mean_curve_error_m(controller, radius_m, speed_mps) -> float:
+    """Mean distance of the centre from the circle after the first 5 s of 30 s."""
     state = np.array([0.0, 0.0, 0.0, speed_mps])
     sim_dt, ticks_per_plan = 0.1, 2
     errors = []
@@ -47,8 +50,20 @@ def test_tracks_a_curve_within_0p3_m(radius_m, speed_mps):
         state = bicycle_step(state, control.steering_rad, control.acceleration_mps2, sim_dt)
         elapsed += sim_dt
         errors.append(abs(np.hypot(state[0], state[1] - radius_m) - radius_m))
-    assert np.mean(errors[50:]) < 0.3
     assert abs(state[3] - speed_mps) < 0.2
+    return float(np.mean(errors[50:]))
+
+
+@pytest.mark.parametrize("radius_m,speed_mps", [(30.0, 8.0), (60.0, 15.0), (150.0, 25.0)])
+def test_tracks_a_curve_within_0p1_m(radius_m, speed_mps):
+    assert mean_curve_error_m(PurePursuitController(), radius_m, speed_mps) < 0.1
+
+
+def test_the_rear_axle_path_removes_most_of_the_outward_drift_on_a_tight_curve():
+    centre_path = PurePursuitController(ControllerConfig(rear_axle_path=False))
+    rear_path = PurePursuitController(ControllerConfig(rear_axle_path=True))
+    assert mean_curve_error_m(rear_path, 30.0, 8.0) < 0.5 * mean_curve_error_m(centre_path, 30.0,
+                                                                               8.0)
 
 
 def test_speed_follows_a_braking_plan():
@@ -73,6 +88,10 @@ def test_plan_frame_and_lookahead():
     np.testing.assert_allclose(lookahead_point(plan, np.array([2.0, 0.5, 0.0]), 3.0), [5.0, 0.0])
     np.testing.assert_allclose(lookahead_point(plan, np.array([9.0, 0.0, 0.0]), 4.0), [13.0, 0.0])
     assert planned_speed(plan, 0.1, 3.0) == pytest.approx(4.0)
+    # the rear axle's path: each pose moved back along its heading (here 90 deg: to the right)
+    turned = Plan(plan.waypoints_m, np.full(10, np.pi / 2), plan.speeds_mps)
+    np.testing.assert_allclose(lookahead_point(turned, np.array([3.0, -2.5, 0.0]), 2.0, 2.5),
+                               [5.0, -2.5], atol=1e-9)
 
 
 def test_plan_rejects_bad_arrays():

@@ -7,6 +7,14 @@ keeps tracking the same path while the ego moves along it.
 Steering is for highway-env's kinematic bicycle (axles L/2 before and behind the centre, slip
 angle beta = atan(tan(delta) / 2) at the centre). The sign convention here is the right-handed
 one (positive steers left); ``chauffeurnet.sim`` converts to highway-env's.
+
+The rear axle pursues the rear axle's path: the planned centre poses moved half a length back
+along their planned headings. On a curve that path runs inside the centre's (the centre slips
+outwards by beta), so pursuing the centre's path with the rear axle put the car ~0.1-0.2 m
+outside every curve. Tuning (seeds 100..119 of recovery, disjoint from the evaluation seeds
+0..19; `experiments/results/controller/`): with the expert's own logged future as the plan, the
+mean lane offset fell from 0.23 m (0.8 s look-ahead, centre path) to 0.13 m (0.4 s, rear path;
+the expert itself 0.09 m), and a ChauffeurNet M0 recovered in 18 of 20 episodes instead of 13.
 """
 
 from __future__ import annotations
@@ -20,8 +28,11 @@ from chauffeurnet.planning.plan import Plan
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    lookahead_time_s: float = 0.8  # look-ahead distance = speed * this, clipped below
-    min_lookahead_m: float = 4.0
+    # Look-ahead distance = speed * lookahead_time_s, clipped, beyond half a length. 0.4 s / 3 m
+    # (was 0.8 s / 4 m): tuned on recovery seeds 100..119, disjoint from the evaluation seeds;
+    # see the module docstring.
+    lookahead_time_s: float = 0.4
+    min_lookahead_m: float = 3.0
     max_lookahead_m: float = 25.0
     speed_time_constant_s: float = 0.5  # close the speed error over this time
     speed_preview_s: float = 0.3  # read the planned speed this far ahead
@@ -29,6 +40,9 @@ class ControllerConfig:
     max_acceleration_mps2: float = 3.0
     max_deceleration_mps2: float = 6.0
     vehicle_length_m: float = 5.0  # highway-env's Vehicle.LENGTH
+    # Pursue with the rear axle along the rear axle's own path (the planned centre poses moved
+    # half a length back along their planned headings) rather than along the centre's path.
+    rear_axle_path: bool = True
 
 
 @dataclass(frozen=True)
@@ -45,17 +59,25 @@ def to_plan_frame(plan_origin: np.ndarray, pose: np.ndarray) -> np.ndarray:
     return np.array([c * dx + s * dy, -s * dx + c * dy, heading])
 
 
-def _path_with_origin(plan: Plan) -> tuple[np.ndarray, np.ndarray]:
-    """The path [N+1, 2] starting at the planning pose, and its arc length [N+1]."""
+def _path_with_origin(plan: Plan, behind_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The path [N+1, 2] starting at the planning pose, and its arc length [N+1]; with
+    ``behind_m``, the path of the point that far behind the centre along each planned heading
+    (the rear axle's path, for a plan of the centre's poses)."""
     path = np.concatenate([np.zeros((1, 2)), plan.waypoints_m], 0)
+    if behind_m:
+        headings = np.concatenate([[0.0], plan.headings_rad])
+        path = path - behind_m * np.stack([np.cos(headings), np.sin(headings)], 1)
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
     return path, arc
 
 
-def lookahead_point(plan: Plan, pose: np.ndarray, distance_m: float) -> np.ndarray:
-    """The point ``distance_m`` ahead along the plan from the pose's projection onto it (plan
-    frame [2]); beyond its end the last segment is extended in a straight line."""
-    path, arc = _path_with_origin(plan)
+def lookahead_point(
+    plan: Plan, pose: np.ndarray, distance_m: float, behind_m: float = 0.0
+) -> np.ndarray:
+    """The point ``distance_m`` ahead along the plan (shifted ``behind_m`` back along its
+    headings, see ``_path_with_origin``) from the pose's projection onto it (plan frame [2]);
+    beyond its end the last segment is extended in a straight line."""
+    path, arc = _path_with_origin(plan, behind_m)
     if arc[-1] < 1e-3:  # a plan to stand still: aim straight ahead, the speed does the rest
         return pose[:2] + distance_m * np.array([np.cos(pose[2]), np.sin(pose[2])])
     # Project the pose onto the polyline: nearest point over all segments.
@@ -104,7 +126,9 @@ class PurePursuitController:
         rear = local[:2] - half_length_m * forward
         distance_m = float(np.clip(speed_mps * cfg.lookahead_time_s, cfg.min_lookahead_m,
                                    cfg.max_lookahead_m))
-        target = lookahead_point(plan, np.array([*rear, local[2]]), distance_m + half_length_m)
+        behind_m = half_length_m if cfg.rear_axle_path else 0.0
+        target = lookahead_point(plan, np.array([*rear, local[2]]), distance_m + half_length_m,
+                                 behind_m)
         dx, dy = target - rear
         y_v = -forward[1] * dx + forward[0] * dy
         curvature = 2.0 * y_v / max(dx**2 + dy**2, 1e-6)

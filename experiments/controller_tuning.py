@@ -1,0 +1,97 @@
+"""How well the plan-tracking controller drives, per controller setting, on tuning seeds.
+
+    python experiments/controller_tuning.py [--scenario recovery] [--seeds 100 120]
+        [--checkpoint runs/m0/best.pt] [--out experiments/results/controller/recovery.md]
+
+Two kinds of plans go through the closed loop with each setting: the expert's own logged future
+("log replay": perfect plans, so what is left is the controller's error) and, with
+--checkpoint, a trained ChauffeurNet's. Per setting: outcomes and the mean absolute lane offset
+after the first 0.6 s of control. The seeds default to 100..119, disjoint from the evaluation
+seeds 0..19, so that tuning does not fit the test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections import Counter
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from chauffeurnet.evaluation.geometry import fit_to_lanes
+from chauffeurnet.evaluation.outcomes import outcome
+from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
+from chauffeurnet.planning.controller import ControllerConfig
+from chauffeurnet.planning.log_replay import LogReplayPlanner
+
+SETTINGS = {
+    "0.8 s, centre path (the old default)": ControllerConfig(
+        lookahead_time_s=0.8, min_lookahead_m=4.0, rear_axle_path=False),
+    "0.8 s, rear-axle path": ControllerConfig(
+        lookahead_time_s=0.8, min_lookahead_m=4.0, rear_axle_path=True),
+    "0.4 s, centre path": ControllerConfig(rear_axle_path=False),
+    "0.4 s, rear-axle path (the default)": ControllerConfig(),
+}
+SETTLE_FRAMES = 3  # 0.6 s at 5 Hz: the offset the scenario starts with is not the controller's
+
+
+def mean_lane_offset_m(trace) -> float:
+    fit = fit_to_lanes(trace.the_map, trace.ego[:, :3])
+    return float(np.abs(fit.lateral_m[SETTLE_FRAMES:]).mean())
+
+
+def drive(scenario: str, seeds: list[int], make_planner, setting: ControllerConfig
+          ) -> tuple[Counter, float]:
+    outcomes, offsets = Counter(), []
+    for seed in seeds:
+        planner = make_planner(seed)
+        planner.reset(scenario, seed)
+        trace = run_rollout(scenario, seed, planner, RolloutConfig(controller=setting)).trace
+        outcomes[outcome(trace)] += 1
+        offsets.append(mean_lane_offset_m(trace))
+    return outcomes, float(np.mean(offsets))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="recovery")
+    parser.add_argument("--seeds", type=int, nargs=2, default=[100, 120], metavar=("FROM", "TO"))
+    parser.add_argument("--checkpoint", type=Path, help="also drive this ChauffeurNet")
+    parser.add_argument("--out", type=Path, help="Markdown table to write")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    seeds = list(range(*args.seeds))
+    start = time.perf_counter()
+    experts = {s: run_rollout(args.scenario, s, None) for s in seeds}
+    expert_offset = np.mean([mean_lane_offset_m(r.trace) for r in experts.values()])
+    drivers = {"log replay": lambda seed: LogReplayPlanner(experts[seed].episode)}
+    if args.checkpoint:
+        from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
+
+        model = ChauffeurNetPlanner(args.checkpoint)
+        drivers[f"ChauffeurNet `{args.checkpoint}`"] = lambda seed: model
+    lines = [f"{args.scenario}, seeds {seeds[0]}..{seeds[-1]}: the expert driving itself has a "
+             f"mean lane offset of {expert_offset:.3f} m.", "",
+             "| plans | controller setting | outcomes | mean lane offset |", "|---|---|---|---|"]
+    for driver, make in drivers.items():
+        for name, setting in SETTINGS.items():
+            outcomes, offset_m = drive(args.scenario, seeds, make, setting)
+            shown = ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items()))
+            lines.append(f"| {driver} | {name} | {shown} | {offset_m:.3f} m |")
+            print(lines[-1], flush=True)
+    lines += ["", f"Settings: {', '.join(f'{k}: {asdict(v)}' for k, v in SETTINGS.items())}",
+              "", f"Wall time {time.perf_counter() - start:.0f} s."]
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = args.out.with_name(f".{args.out.name}.tmp")
+        tmp.write_text("\n".join(lines) + "\n")
+        os.replace(tmp, args.out)
+        print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
