@@ -36,6 +36,7 @@ SETTINGS = {
     "0.4 s, centre path": ControllerConfig(rear_axle_path=False),
     "0.4 s, rear-axle path (the default)": ControllerConfig(),
 }
+TUNED = ("lookahead_time_s", "min_lookahead_m", "rear_axle_path")
 SETTLE_FRAMES = 3  # 0.6 s at 5 Hz: the offset the scenario starts with is not the controller's
 
 
@@ -83,8 +84,10 @@ def main() -> None:
             shown = ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items()))
             lines.append(f"| {driver} | {name} | {shown} | {offset_m:.3f} m |")
             print(lines[-1], flush=True)
-    lines += ["", f"Settings: {', '.join(f'{k}: {asdict(v)}' for k, v in SETTINGS.items())}",
-              "", f"Wall time {time.perf_counter() - start:.0f} s."]
+    lines += ["", "Settings (the rest as `ControllerConfig`'s defaults):"]
+    for name, setting in SETTINGS.items():
+        lines.append(f"- {name}: {', '.join(f'{f}={asdict(setting)[f]}' for f in TUNED)}")
+    lines += ["", f"Wall time {time.perf_counter() - start:.0f} s."]
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         tmp = args.out.with_name(f".{args.out.name}.tmp")
