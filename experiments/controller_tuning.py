@@ -33,6 +33,8 @@ SETTINGS = {
         lookahead_time_s=0.8, min_lookahead_m=4.0, rear_axle_path=False),
     "0.8 s, rear-axle path": ControllerConfig(
         lookahead_time_s=0.8, min_lookahead_m=4.0, rear_axle_path=True),
+    "0.6 s, rear-axle path": ControllerConfig(
+        lookahead_time_s=0.6, min_lookahead_m=3.0, rear_axle_path=True),
     "0.4 s, centre path": ControllerConfig(rear_axle_path=False),
     "0.4 s, rear-axle path (the default)": ControllerConfig(),
 }
@@ -63,13 +65,16 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs=2, default=[100, 120], metavar=("FROM", "TO"))
     parser.add_argument("--checkpoint", type=Path, help="also drive this ChauffeurNet")
     parser.add_argument("--out", type=Path, help="Markdown table to write")
+    parser.add_argument("--skip-replay", action="store_true", help="only the checkpoint")
     args = parser.parse_args()
     torch.set_num_threads(1)
     seeds = list(range(*args.seeds))
     start = time.perf_counter()
     experts = {s: run_rollout(args.scenario, s, None) for s in seeds}
     expert_offset = np.mean([mean_lane_offset_m(r.trace) for r in experts.values()])
-    drivers = {"log replay": lambda seed: LogReplayPlanner(experts[seed].episode)}
+    drivers = {}
+    if not args.skip_replay:
+        drivers["log replay"] = lambda seed: LogReplayPlanner(experts[seed].episode)
     if args.checkpoint:
         from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
 
