@@ -15,6 +15,10 @@ outside every curve. Tuning (seeds 100..119 of recovery, disjoint from the evalu
 0..19; `experiments/results/controller/`): with the expert's own logged future as the plan, the
 mean lane offset fell from 0.23 m (0.8 s look-ahead, centre path) to 0.13 m (0.4 s, rear path;
 the expert itself 0.09 m), and a ChauffeurNet M0 recovered in 18 of 20 episodes instead of 13.
+It rewards plans whose headings agree with their path: the weaker M4 of 3,500 steps recovered
+in 5 instead of 8, since the rear-axle path turns heading noise into lateral noise (0.1 rad ->
+0.25 m). ``ControllerConfig(lookahead_time_s=0.8, min_lookahead_m=4.0, rear_axle_path=False)``
+is the earlier setting.
 """
 
 from __future__ import annotations
