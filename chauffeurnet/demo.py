@@ -30,9 +30,11 @@ from chauffeurnet.training.plots import plot_training_curves
 
 PAPER_SCENARIOS = ["nudge", "recovery", "slow-car"]
 REPO = Path(__file__).resolve().parents[1]
-# The model of experiments/results/training/README.md (model card there) and its curves.
-COMMITTED_CHECKPOINT = REPO / "experiments/results/training/ablation_m4_best.pt"
-COMMITTED_METRICS = REPO / "experiments/results/training/ablation_m4_metrics.csv"
+# The model of experiments/results/training/README.md (model card there) and the curves of its
+# two training stages: M0, the best driver of the ablation (3,500 + 5,000 steps).
+RESULTS = REPO / "experiments/results/training"
+COMMITTED_CHECKPOINT = RESULTS / "ablation_m0_long_best.pt"
+COMMITTED_METRICS = [RESULTS / "ablation_m0_metrics.csv", RESULTS / "ablation_m0_long_metrics.csv"]
 DEMO_SEED = 2000
 TRAIN_SEED = 3000  # the demo's training episodes: apart from the suite's seeds and the demo's
 # the paper's three scenarios weigh most, as in the ablation's data (conf/collect.yaml's names)
@@ -68,9 +70,9 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
     metrics_csv = COMMITTED_METRICS if checkpoint == COMMITTED_CHECKPOINT else None
     if train_steps > 0:
         run_dir = train_demo_model(out_dir, train_steps, train_episodes, workers)
-        checkpoint, metrics_csv = run_dir / "best.pt", run_dir / "metrics.csv"
+        checkpoint, metrics_csv = run_dir / "best.pt", [run_dir / "metrics.csv"]
     curves = None
-    if metrics_csv is not None and metrics_csv.exists():
+    if metrics_csv is not None and all(path.exists() for path in metrics_csv):
         curves = plot_training_curves(metrics_csv, out_dir / "training_curves.png",
                                       f"training curves of {checkpoint.name}")
     planners = ["expert", "constant-velocity"] + ([str(checkpoint)] if checkpoint else [])
