@@ -1,7 +1,8 @@
 """How well the plan-tracking controller drives, per controller setting, on tuning seeds.
 
     python experiments/controller_tuning.py [--scenario recovery] [--seeds 100 120]
-        [--checkpoint runs/m0/best.pt] [--out experiments/results/controller/recovery.md]
+        [--checkpoint runs/m0/best.pt [--checkpoint ...]]
+        [--out experiments/results/controller/recovery.md]
 
 Two kinds of plans go through the closed loop with each setting: the expert's own logged future
 ("log replay": perfect plans, so what is left is the controller's error) and, with
@@ -37,8 +38,11 @@ SETTINGS = {
         lookahead_time_s=0.6, min_lookahead_m=3.0, rear_axle_path=True),
     "0.4 s, centre path": ControllerConfig(rear_axle_path=False),
     "0.4 s, rear-axle path (the default)": ControllerConfig(),
+    "0.4 s, rear-axle path from the path's tangent": ControllerConfig(rear_axle_headings="path"),
+    "0.8 s, rear-axle path from the path's tangent": ControllerConfig(
+        lookahead_time_s=0.8, min_lookahead_m=4.0, rear_axle_headings="path"),
 }
-TUNED = ("lookahead_time_s", "min_lookahead_m", "rear_axle_path")
+TUNED = ("lookahead_time_s", "min_lookahead_m", "rear_axle_path", "rear_axle_headings")
 SETTLE_FRAMES = 3  # 0.6 s at 5 Hz: the offset the scenario starts with is not the controller's
 
 
@@ -63,7 +67,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="recovery")
     parser.add_argument("--seeds", type=int, nargs=2, default=[100, 120], metavar=("FROM", "TO"))
-    parser.add_argument("--checkpoint", type=Path, help="also drive this ChauffeurNet")
+    parser.add_argument("--checkpoint", type=Path, action="append", default=[],
+                        help="also drive this ChauffeurNet (repeat for several)")
     parser.add_argument("--out", type=Path, help="Markdown table to write")
     parser.add_argument("--skip-replay", action="store_true", help="only the checkpoint")
     args = parser.parse_args()
@@ -77,9 +82,9 @@ def main() -> None:
         drivers["log replay"] = lambda seed: LogReplayPlanner(experts[seed].episode)
     if args.checkpoint:
         from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
-
-        model = ChauffeurNetPlanner(args.checkpoint)
-        drivers[f"ChauffeurNet `{args.checkpoint}`"] = lambda seed: model
+    for checkpoint in args.checkpoint:
+        model = ChauffeurNetPlanner(checkpoint)
+        drivers[f"ChauffeurNet `{checkpoint}`"] = lambda seed, model=model: model
     lines = [f"{args.scenario}, seeds {seeds[0]}..{seeds[-1]}: the expert driving itself has a "
              f"mean lane offset of {expert_offset:.3f} m.", "",
              "| plans | controller setting | outcomes | mean lane offset |", "|---|---|---|---|"]

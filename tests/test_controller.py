@@ -94,6 +94,18 @@ def test_plan_frame_and_lookahead():
                                [5.0, -2.5], atol=1e-9)
 
 
+def test_path_headings_ignore_heading_predictions_that_disagree_with_the_path():
+    straight = np.stack([np.arange(1, 11.0) * 3.0, np.zeros(10)], 1)
+    noisy = Plan(straight, np.full(10, 0.1), np.full(10, 15.0))  # 0.1 rad off the path
+    pose = np.array([-2.5, 0.0, 0.0])
+    planned = lookahead_point(noisy, pose, 9.0, 2.5)
+    along_path = lookahead_point(noisy, pose, 9.0, 2.5, headings="path")
+    assert abs(planned[1]) > 0.2  # 2.5 m x sin(0.1): the noise became a lateral shift
+    np.testing.assert_allclose(along_path, [6.5, 0.0], atol=1e-9)
+    with pytest.raises(ValueError, match="rear_axle_headings"):
+        ControllerConfig(rear_axle_headings="tangent")
+
+
 def test_plan_rejects_bad_arrays():
     with pytest.raises(ValueError, match="disagree"):
         Plan(np.zeros((10, 2)), np.zeros(9), np.zeros(10))

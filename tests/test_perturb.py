@@ -88,3 +88,33 @@ def test_past_motion_dropout_keeps_only_the_present(scene):
     assert dropped.past_poses.shape == (1, 3)
     np.testing.assert_array_equal(dropped.past_poses[0], scene.ego_pose)
     assert scene.past_poses.shape == (41, 3)  # the original is untouched
+
+
+def test_an_early_rejoin_keeps_the_logged_future_from_the_rejoin_on(scene):
+    config = PerturbationConfig(rejoin_s=1.0)  # 5 steps of 0.2 s: index 4 is on the log
+    perturbed = _perturbed(scene, config=config)
+    assert len(perturbed) > 30
+    for p in perturbed:
+        np.testing.assert_array_equal(p.future_poses[4:], scene.future_poses[4:])
+        assert not np.allclose(p.future_poses[:4, :2], scene.future_poses[:4, :2])
+        np.testing.assert_allclose(p.past_poses[-1], p.ego_pose)
+
+
+def test_an_early_rejoin_returns_faster_than_the_whole_horizon_fit(scene):
+    """The same jitter (same seed): the early rejoin is closer to the log at every step before
+    the rejoin, which is what the option is for."""
+    for seed in range(10):
+        late = perturb_scene(scene, np.random.default_rng(seed)).scene
+        early = perturb_scene(scene, np.random.default_rng(seed),
+                              PerturbationConfig(rejoin_s=1.0)).scene
+        if not np.allclose(late.ego_pose, early.ego_pose):  # a redraw: not the same jitter
+            continue
+        gap_late = np.linalg.norm(late.future_poses[:4, :2] - scene.future_poses[:4, :2], axis=1)
+        gap_early = np.linalg.norm(early.future_poses[:4, :2] - scene.future_poses[:4, :2],
+                                   axis=1)
+        assert np.all(gap_early[1:] < gap_late[1:])
+
+
+def test_rejoin_must_be_positive():
+    with pytest.raises(ValueError, match="rejoin_s"):
+        PerturbationConfig(rejoin_s=0.0)

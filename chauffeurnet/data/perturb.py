@@ -9,6 +9,13 @@ Our choices where the paper is silent (each a field of ``PerturbationConfig``):
   at the knots; velocities are pinned too: at the ends to the logged ones, at the present to the
   logged speed along the jittered heading. Timing is kept, so speeds stay those of the log and
   headings are the tangent of the curve.
+- Where the fit rejoins the log: by default at the last future pose, so the whole future is one
+  cubic from the jittered present, the slowest smooth return there is. With ``rejoin_s`` the
+  cubic ends at the logged pose that many seconds ahead (pinned with its logged velocity) and
+  the logged future follows unchanged, as a driver who corrects within about a second would;
+  the last future pose stays fixed either way. Why: a model taught the 2 s cubic plans, from a
+  0.8 m offset, waypoints that return only 0.1-0.2 m in the first 0.6 s; replanned every 0.2 s,
+  such plans keep the car off the centre (`experiments/results/recovery_rejoin/`).
 - The jitter is drawn in the agent frame (longitudinal and lateral, +-0.5 m) and heading
   (+-pi/3), uniformly, as in the paper.
 - A fit is rejected when its curvature anywhere exceeds ``max_curvature_per_m`` (default 0.2 /m,
@@ -36,6 +43,12 @@ class PerturbationConfig:
     attempts: int = 5
     min_speed_mps: float = 2.0
     curvature_samples_per_s: int = 25
+    rejoin_s: float | None = None  # None: rejoin at the last future pose (the whole horizon)
+
+    def __post_init__(self) -> None:
+        if self.rejoin_s is not None and self.rejoin_s <= 0:
+            raise ValueError(f"PerturbationConfig.rejoin_s must be positive or None, "
+                             f"got {self.rejoin_s}")
 
 
 @dataclass
@@ -53,13 +66,21 @@ def _wrap(angle_rad: np.ndarray) -> np.ndarray:
     return (angle_rad + np.pi) % (2 * np.pi) - np.pi
 
 
-def fit_trajectory(
-    scene: Scene, current_pose: np.ndarray
-) -> tuple[CubicHermiteSpline, np.ndarray, np.ndarray]:
-    """The spline through the oldest past pose, ``current_pose`` [3] and the last future pose.
+def rejoin_index(n_future: int, dt_s: float, rejoin_s: float | None) -> int:
+    """Index into the future poses [N] where the fit rejoins the log (N - 1: the last pose)."""
+    if rejoin_s is None:
+        return n_future - 1
+    return int(np.clip(round(rejoin_s / dt_s) - 1, 0, n_future - 1))
 
-    Returns the spline (world x, y over time, t=0 the present), the past times [P] and the
-    future times [N].
+
+def fit_trajectory(
+    scene: Scene, current_pose: np.ndarray, rejoin_s: float | None = None
+) -> tuple[CubicHermiteSpline, np.ndarray, np.ndarray]:
+    """The spline through the oldest past pose, ``current_pose`` [3] and the logged future pose
+    where it rejoins the log (the last one, or ``rejoin_s`` ahead; see the module docstring).
+
+    Returns the spline (world x, y over time, t=0 the present, defined up to the rejoin), the
+    past times [P] and the future times [N].
     """
     dt = scene.dt_s
     past, future = scene.past_poses, scene.future_poses
@@ -68,9 +89,10 @@ def fit_trajectory(
     past_t = dt * (np.arange(len(past)) - (len(past) - 1))
     future_t = dt * np.arange(1, len(future) + 1)
     speed_now = scene.ego_speed_mps
-    knots_t = [0.0, future_t[-1]]
-    knots_p = [current_pose[:2], future[-1, :2]]
-    knots_v = [_velocity(current_pose[2], speed_now), _velocity(future[-1, 2], future[-1, 3])]
+    r = rejoin_index(len(future), dt, rejoin_s)
+    knots_t = [0.0, future_t[r]]
+    knots_p = [current_pose[:2], future[r, :2]]
+    knots_v = [_velocity(current_pose[2], speed_now), _velocity(future[r, 2], future[r, 3])]
     if len(past) > 1:
         # The logged start velocity: the first past step's displacement over dt.
         start_v = (past[1, :2] - past[0, :2]) / dt
@@ -105,15 +127,16 @@ def perturb_scene(
         return PerturbationResult(scene, False, 0)
     x, y, heading = scene.ego_pose
     cos_h, sin_h = np.cos(heading), np.sin(heading)
-    min_knot_speed = min(scene.ego_speed_mps, float(future[-1, 3]))
+    r = rejoin_index(len(future), scene.dt_s, config.rejoin_s)
+    min_knot_speed = min(scene.ego_speed_mps, float(future[r, 3]))
     for attempt in range(1, config.attempts + 1):
         lon, lat = rng.uniform(-config.max_offset_m, config.max_offset_m, 2)
         dheading = rng.uniform(-config.max_heading_rad, config.max_heading_rad)
         current = np.array([x + lon * cos_h - lat * sin_h, y + lon * sin_h + lat * cos_h,
                             _wrap(heading + dheading)])
-        spline, past_t, future_t = fit_trajectory(scene, current)
-        span = future_t[-1] - past_t[0]
-        dense_t = np.linspace(past_t[0], future_t[-1],
+        spline, past_t, future_t = fit_trajectory(scene, current, config.rejoin_s)
+        span = future_t[r] - past_t[0]
+        dense_t = np.linspace(past_t[0], future_t[r],
                               max(8, int(span * config.curvature_samples_per_s)))
         dense_speed = np.linalg.norm(spline(dense_t, 1), axis=1)
         if dense_speed.min() < 0.5 * min_knot_speed:
@@ -122,8 +145,8 @@ def perturb_scene(
             continue
         past = _poses_at(spline, past_t)[:, :3]
         past[-1] = current  # exact, not re-derived: the knot is the jittered pose itself
-        new_future = _poses_at(spline, future_t)
-        new_future[-1, :3] = future[-1, :3]
+        new_future = future.copy()  # the log from the rejoin on
+        new_future[:r] = _poses_at(spline, future_t[:r])
         return PerturbationResult(
             replace(scene, ego_pose=current, past_poses=past, future_poses=new_future),
             True,

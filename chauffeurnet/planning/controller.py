@@ -45,8 +45,16 @@ class ControllerConfig:
     max_deceleration_mps2: float = 6.0
     vehicle_length_m: float = 5.0  # highway-env's Vehicle.LENGTH
     # Pursue with the rear axle along the rear axle's own path (the planned centre poses moved
-    # half a length back along their planned headings) rather than along the centre's path.
+    # half a length back along their headings) rather than along the centre's path.
     rear_axle_path: bool = True
+    # Which headings move the poses back: "planned" (the plan's predicted headings) or "path"
+    # (the tangent of the planned path itself, blind to heading predictions that disagree with it).
+    rear_axle_headings: str = "planned"
+
+    def __post_init__(self) -> None:
+        if self.rear_axle_headings not in ("planned", "path"):
+            raise ValueError(f"ControllerConfig.rear_axle_headings must be 'planned' or 'path', "
+                             f"got {self.rear_axle_headings!r}")
 
 
 @dataclass(frozen=True)
@@ -63,25 +71,40 @@ def to_plan_frame(plan_origin: np.ndarray, pose: np.ndarray) -> np.ndarray:
     return np.array([c * dx + s * dy, -s * dx + c * dy, heading])
 
 
-def _path_with_origin(plan: Plan, behind_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def path_tangent_rad(path: np.ndarray) -> np.ndarray:
+    """Headings [N+1] of a path [N+1, 2] that starts at the planning pose (heading 0 there):
+    central differences inside, the last segment's direction at the end."""
+    ahead = np.concatenate([path[2:], path[-1:]]) - np.concatenate([path[:-2], path[-2:-1]])
+    tangent = np.arctan2(ahead[:, 1], ahead[:, 0])
+    return np.concatenate([[0.0], tangent])
+
+
+def _path_with_origin(
+    plan: Plan, behind_m: float = 0.0, headings: str = "planned"
+) -> tuple[np.ndarray, np.ndarray]:
     """The path [N+1, 2] starting at the planning pose, and its arc length [N+1]; with
-    ``behind_m``, the path of the point that far behind the centre along each planned heading
-    (the rear axle's path, for a plan of the centre's poses)."""
+    ``behind_m``, the path of the point that far behind the centre along each heading (the
+    rear axle's path, for a plan of the centre's poses): the planned headings, or with
+    ``headings="path"`` the path's own tangent."""
     path = np.concatenate([np.zeros((1, 2)), plan.waypoints_m], 0)
     if behind_m:
-        headings = np.concatenate([[0.0], plan.headings_rad])
-        path = path - behind_m * np.stack([np.cos(headings), np.sin(headings)], 1)
+        if headings == "path":
+            heading = path_tangent_rad(path)
+        else:
+            heading = np.concatenate([[0.0], plan.headings_rad])
+        path = path - behind_m * np.stack([np.cos(heading), np.sin(heading)], 1)
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
     return path, arc
 
 
 def lookahead_point(
-    plan: Plan, pose: np.ndarray, distance_m: float, behind_m: float = 0.0
+    plan: Plan, pose: np.ndarray, distance_m: float, behind_m: float = 0.0,
+    headings: str = "planned",
 ) -> np.ndarray:
     """The point ``distance_m`` ahead along the plan (shifted ``behind_m`` back along its
     headings, see ``_path_with_origin``) from the pose's projection onto it (plan frame [2]);
     beyond its end the last segment is extended in a straight line."""
-    path, arc = _path_with_origin(plan, behind_m)
+    path, arc = _path_with_origin(plan, behind_m, headings)
     if arc[-1] < 1e-3:  # a plan to stand still: aim straight ahead, the speed does the rest
         return pose[:2] + distance_m * np.array([np.cos(pose[2]), np.sin(pose[2])])
     # Project the pose onto the polyline: nearest point over all segments.
@@ -132,7 +155,7 @@ class PurePursuitController:
                                    cfg.max_lookahead_m))
         behind_m = half_length_m if cfg.rear_axle_path else 0.0
         target = lookahead_point(plan, np.array([*rear, local[2]]), distance_m + half_length_m,
-                                 behind_m)
+                                 behind_m, cfg.rear_axle_headings)
         dx, dy = target - rear
         y_v = -forward[1] * dx + forward[0] * dy
         curvature = 2.0 * y_v / max(dx**2 + dy**2, 1e-6)
