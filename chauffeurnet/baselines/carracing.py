@@ -82,7 +82,9 @@ def run(cfg: DictConfig) -> dict:
         if e.report is not None:
             report = _path(e.report)
             report.parent.mkdir(parents=True, exist_ok=True)
-            report.write_text(json.dumps(summary, indent=1) + "\n")
+            tmp = report.with_name(report.name + ".tmp")  # a killed run leaves no half report
+            tmp.write_text(json.dumps(summary, indent=1) + "\n")
+            tmp.replace(report)
         return summary
     raise ValueError(f"command must be one of {COMMANDS}, got {cfg.command!r}")
 
