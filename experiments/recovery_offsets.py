@@ -1,0 +1,119 @@
+"""Recovery in pictures: the lane offset over time, and what each model plans from an offset.
+
+    python experiments/recovery_offsets.py CHECKPOINT [CHECKPOINT ...] --labels M0 M4 ...
+        [--seeds 100 120] [--out experiments/results/recovery_rejoin/offsets.png]
+
+Drives each checkpoint through the recovery scenario's seeds (default 100..119, the tuning
+seeds, disjoint from the evaluation seeds 0..19) with the default controller and draws two
+panels: the distance to the nearest lane centre over the closed loop (median and each episode;
+the dashed line is the 0.5 m that ``recover`` allows over the last 2 s), and the plans' own
+lateral return: for every plan made while the car was 0.4-1.0 m off a lane centre, the planned
+offset at each waypoint divided by the offset at planning time (1 = no return, 0 = back on the
+centre). Prints the outcomes and the medians it plots.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections import Counter
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import torch
+
+from chauffeurnet.evaluation.geometry import fit_to_lanes
+from chauffeurnet.evaluation.outcomes import RECOVERED_LATERAL_M, outcome
+from chauffeurnet.evaluation.rollout import run_rollout
+from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
+
+OFFSET_BAND_M = (0.4, 1.0)  # plans made this far off a lane centre enter the right panel
+
+
+def plan_world(origin: np.ndarray, waypoints_m: np.ndarray) -> np.ndarray:
+    """Agent-frame waypoints [N, 2] of a plan made at world pose ``origin`` [3] -> world [N, 3]
+    (the heading column is the origin's: only positions are fitted to lanes)."""
+    c, s = np.cos(origin[2]), np.sin(origin[2])
+    x = origin[0] + c * waypoints_m[:, 0] - s * waypoints_m[:, 1]
+    y = origin[1] + s * waypoints_m[:, 0] + c * waypoints_m[:, 1]
+    return np.stack([x, y, np.full(len(x), origin[2])], 1)
+
+
+def drive(checkpoint: Path, seeds: list[int]) -> dict:
+    planner = ChauffeurNetPlanner(checkpoint)
+    offsets, returns, outcomes = [], [], Counter()
+    for seed in seeds:
+        planner.reset("recovery", seed)
+        rollout = run_rollout("recovery", seed, planner)
+        trace = rollout.trace
+        outcomes[outcome(trace)] += 1
+        offsets.append(np.abs(fit_to_lanes(trace.the_map, trace.ego[:, :3]).lateral_m))
+        for frame, plan in rollout.plans:
+            origin = trace.ego[frame - rollout.takeover_frame, :3]
+            poses = np.concatenate([origin[None], plan_world(origin, plan.waypoints_m)])
+            lateral = fit_to_lanes(trace.the_map, poses).lateral_m  # [N + 1], nearest lane
+            # A plan that crosses to the other lane changes which centre it is fitted to.
+            if OFFSET_BAND_M[0] <= abs(lateral[0]) <= OFFSET_BAND_M[1] and np.all(
+                    np.abs(lateral) < 1.75):
+                returns.append(lateral[1:] / lateral[0])
+    return {"offsets": offsets, "returns": np.array(returns), "outcomes": outcomes}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoints", type=Path, nargs="+")
+    parser.add_argument("--labels", nargs="+", help="one per checkpoint")
+    parser.add_argument("--seeds", type=int, nargs=2, default=[100, 120], metavar=("FROM", "TO"))
+    parser.add_argument("--out", type=Path,
+                        default=Path("experiments/results/recovery_rejoin/offsets.png"))
+    args = parser.parse_args()
+    labels = args.labels or [p.parent.name for p in args.checkpoints]
+    if len(labels) != len(args.checkpoints):
+        parser.error(f"--labels: {len(labels)} labels for {len(args.checkpoints)} checkpoints")
+    torch.set_num_threads(1)
+    seeds = list(range(*args.seeds))
+    fig, (ax_time, ax_plan) = plt.subplots(1, 2, figsize=(12, 4.5))
+    colours = plt.cm.tab10.colors
+    for k, (label, checkpoint) in enumerate(zip(labels, args.checkpoints, strict=True)):
+        colour = colours[k % len(colours)]
+        result = drive(checkpoint, seeds)
+        frames = max(len(o) for o in result["offsets"])
+        padded = np.full((len(seeds), frames), np.nan)
+        for row, offset in zip(padded, result["offsets"], strict=True):
+            row[: len(offset)] = offset
+        t_s = 0.2 * np.arange(frames)
+        for row in padded:
+            ax_time.plot(t_s, row, color=colour, alpha=0.15, lw=0.8)
+        median = np.nanmedian(padded, 0)
+        shown = ", ".join(f"{k} {v}" for k, v in sorted(result["outcomes"].items()))
+        ax_time.plot(t_s, median, color=colour, lw=2.2, label=f"{label} ({shown})")
+        mean_return = result["returns"].mean(0)
+        waypoint_s = 0.2 * np.arange(1, len(mean_return) + 1)
+        ax_plan.plot(waypoint_s, mean_return, "o-", color=colour,
+                     label=f"{label} ({len(result['returns'])} plans)")
+        print(f"{label}: {shown}; median offset at 2, 4, 6 s: "
+              f"{np.round(median[[10, 20, 30]], 2).tolist()} m; planned offset / offset now, "
+              f"w0..w9: {np.round(mean_return, 2).tolist()}", flush=True)
+    ax_time.axhline(RECOVERED_LATERAL_M, color="k", ls="--", lw=1)
+    ax_time.set(xlabel="time since takeover (s)", ylabel="distance to the nearest lane centre (m)",
+                title=f"recovery seeds {seeds[0]}..{seeds[-1]}: median and each episode",
+                ylim=(0, 2.0))
+    ax_time.legend(fontsize=8)
+    ax_plan.axhline(0.0, color="k", lw=0.8)
+    ax_plan.set(xlabel="waypoint time ahead (s)", ylabel="planned offset / offset at planning",
+                title=f"plans made {OFFSET_BAND_M[0]}-{OFFSET_BAND_M[1]} m off a lane centre")
+    ax_plan.legend(fontsize=8)
+    fig.tight_layout()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.out.with_name(f".{args.out.stem}.tmp{args.out.suffix}")
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, args.out)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
