@@ -20,7 +20,7 @@ def main(cfg: DictConfig) -> None:
     rollout = RolloutConfig(**OmegaConf.to_container(cfg.rollout, resolve=True))
     result = evaluate(planner, list(cfg.scenarios), cfg.episodes, to_absolute_path(cfg.out_dir),
                       cfg.seed_offset, cfg.workers, cfg.videos, cfg.compare_to_expert, rollout,
-                      cfg.device, cfg.progress)
+                      cfg.device, cfg.progress, cfg.threads)
     print(summary_markdown(result.summary, planner))
     print(f"episodes.csv, summary.md and videos in {result.out_dir}")
 

@@ -7,6 +7,7 @@ workers: 2            # processes
 videos: 1             # GIFs of the first N seeds of each scenario
 compare_to_expert: true   # also roll out the expert on each seed for progress_vs_expert
 device: cpu
+threads: 1            # torch CPU threads per process (at batch 1 more only add overhead)
 out_dir: outputs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
 progress: true
 rollout:

@@ -4,6 +4,7 @@ import csv
 from pathlib import Path
 
 import pytest
+import torch
 from hydra import compose, initialize_config_dir
 
 from chauffeurnet.evaluation import suite
@@ -66,3 +67,20 @@ def test_stock_highway_env_runs_with_any_planner(planner):
                            RolloutConfig(env_config={"duration": 12}), compare_to_expert=False))
     assert row["error"] == "" and row["outcome"] in ("pass", "collide", "offroad", "stuck")
     assert row["closed_loop_s"] > 3.0
+
+
+def test_the_planning_process_uses_the_configured_torch_threads(monkeypatch):
+    before = torch.get_num_threads()
+    monkeypatch.setattr(suite, "make_planner", lambda spec, device: BrokenPlanner())
+    # registered with monkeypatch so that it is removed afterwards, then emptied: run_job loads
+    # the planner itself, with the job's thread count
+    monkeypatch.setitem(suite._PLANNERS, ("threads-probe", "cpu"), None)
+    del suite._PLANNERS[("threads-probe", "cpu")]
+    try:
+        run_job(SuiteJob("nudge", 0, "threads-probe", RolloutConfig(), compare_to_expert=False,
+                         threads=1))
+        assert torch.get_num_threads() == 1
+    finally:
+        torch.set_num_threads(before)
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        assert compose("evaluate", overrides=["planner=expert"]).threads == 1

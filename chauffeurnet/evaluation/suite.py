@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 from tqdm import tqdm
 
 from chauffeurnet.evaluation.metrics import episode_metrics, progress_m
@@ -33,6 +34,7 @@ class SuiteJob:
     video_path: str | None = None
     compare_to_expert: bool = True
     device: str = "cpu"
+    threads: int = 1  # torch CPU threads of the process that plans
 
 
 @dataclass
@@ -45,9 +47,13 @@ class SuiteResult:
 _PLANNERS: dict[tuple[str, str], Any] = {}
 
 
-def _planner(spec: str, device: str):
+def _planner(spec: str, device: str, threads: int):
     key = (spec, device)
     if key not in _PLANNERS:  # one model per worker process, loaded once
+        # One thread by default: at batch 1 a second one only adds overhead (18 ms -> 40 ms a
+        # planning step, experiments/benchmarks/planning_step.py), and beside other jobs
+        # torch's default of one thread per core made planning 5-10 times slower.
+        torch.set_num_threads(threads)
         _PLANNERS[key] = make_planner(spec, device)
     return _PLANNERS[key]
 
@@ -56,7 +62,7 @@ def run_job(job: SuiteJob) -> dict[str, Any]:
     """One row of episodes.csv; an exception becomes an ``error`` row carrying its message."""
     row: dict[str, Any] = {"scenario": job.scenario, "seed": job.seed, "planner": job.planner}
     try:
-        planner = _planner(job.planner, job.device)
+        planner = _planner(job.planner, job.device, job.threads)
         if planner is not None:
             planner.reset(job.scenario, job.seed)
         rollout = run_rollout(job.scenario, job.seed, planner, job.rollout,
@@ -147,6 +153,7 @@ def evaluate(
     rollout: RolloutConfig | None = None,
     device: str = "cpu",
     progress: bool = True,
+    threads: int = 1,
 ) -> SuiteResult:
     """Run every (scenario, seed) and write episodes.csv, summary.csv, summary.md and GIFs of
     the first ``videos`` seeds of each scenario into ``out_dir``."""
@@ -162,7 +169,8 @@ def evaluate(
         for k in range(episodes):
             seed = seed_offset + k
             video = str(out / "videos" / f"{file_stem(name, seed)}.gif") if k < videos else None
-            jobs.append(SuiteJob(name, seed, planner, rollout, video, compare_to_expert, device))
+            jobs.append(SuiteJob(name, seed, planner, rollout, video, compare_to_expert, device,
+                                 threads))
     rows: list[dict[str, Any]] = []
     order = {(j.scenario, j.seed): n for n, j in enumerate(jobs)}
     results = map_unordered(run_job, jobs, workers)
