@@ -44,8 +44,8 @@ def test_curvature_stays_under_the_threshold(scene):
             assert result.scene is scene and result.attempts == config.attempts
             continue
         kept += 1
-        spline, past_t, future_t = fit_trajectory(scene, result.scene.ego_pose)
-        t = np.linspace(past_t[0], future_t[-1], 500)
+        spline, past_t, future_t = fit_trajectory(scene, result.scene.ego_pose, config.rejoin_s)
+        t = np.linspace(past_t[0], future_t[4], 500)  # the fit ends at the rejoin, 1 s ahead
         assert np.abs(curvature_per_m(spline, t)).max() <= 0.05 * 1.02
     assert 0 < kept < 40  # a strict threshold rejects some draws and keeps others
 
@@ -104,9 +104,9 @@ def test_an_early_rejoin_returns_faster_than_the_whole_horizon_fit(scene):
     """The same jitter (same seed): the early rejoin is closer to the log at every step before
     the rejoin, which is what the option is for."""
     for seed in range(10):
-        late = perturb_scene(scene, np.random.default_rng(seed)).scene
-        early = perturb_scene(scene, np.random.default_rng(seed),
-                              PerturbationConfig(rejoin_s=1.0)).scene
+        late = perturb_scene(scene, np.random.default_rng(seed),
+                             PerturbationConfig(rejoin_s=None)).scene
+        early = perturb_scene(scene, np.random.default_rng(seed)).scene  # the default: 1 s
         if not np.allclose(late.ego_pose, early.ego_pose):  # a redraw: not the same jitter
             continue
         gap_late = np.linalg.norm(late.future_poses[:4, :2] - scene.future_poses[:4, :2], axis=1)

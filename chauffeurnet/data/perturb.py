@@ -9,13 +9,14 @@ Our choices where the paper is silent (each a field of ``PerturbationConfig``):
   at the knots; velocities are pinned too: at the ends to the logged ones, at the present to the
   logged speed along the jittered heading. Timing is kept, so speeds stay those of the log and
   headings are the tangent of the curve.
-- Where the fit rejoins the log: by default at the last future pose, so the whole future is one
-  cubic from the jittered present, the slowest smooth return there is. With ``rejoin_s`` the
-  cubic ends at the logged pose that many seconds ahead (pinned with its logged velocity) and
-  the logged future follows unchanged, as a driver who corrects within about a second would;
-  the last future pose stays fixed either way. Why: a model taught the 2 s cubic plans, from a
-  0.8 m offset, waypoints that return only 0.1-0.2 m in the first 0.6 s; replanned every 0.2 s,
-  such plans keep the car off the centre (`experiments/results/recovery_rejoin/`).
+- Where the fit rejoins the log: ``rejoin_s`` (default 1.0 s) ahead, at the logged pose pinned
+  with its logged velocity; the logged future follows unchanged, as a driver who corrects within
+  about a second would, and the last future pose stays fixed. ``rejoin_s=None`` rejoins only at
+  the last future pose (the whole 2 s future one cubic from the jittered present: the slowest
+  smooth return there is; what the runs before this option used). Why: replanned every 0.2 s,
+  plans that return slowly keep the car off the lane centre. Measured on M4 continued 2,000
+  steps from the same checkpoint with and without it: recovery 45 % against 30 % of seeds 0..19,
+  10 against 6 of the tuning seeds 100..119 (`experiments/results/recovery_rejoin/`).
 - The jitter is drawn in the agent frame (longitudinal and lateral, +-0.5 m) and heading
   (+-pi/3), uniformly, as in the paper.
 - A fit is rejected when its curvature anywhere exceeds ``max_curvature_per_m`` (default 0.2 /m,
@@ -43,7 +44,7 @@ class PerturbationConfig:
     attempts: int = 5
     min_speed_mps: float = 2.0
     curvature_samples_per_s: int = 25
-    rejoin_s: float | None = None  # None: rejoin at the last future pose (the whole horizon)
+    rejoin_s: float | None = 1.0  # None: rejoin at the last future pose (the whole horizon)
 
     def __post_init__(self) -> None:
         if self.rejoin_s is not None and self.rejoin_s <= 0:
@@ -74,7 +75,7 @@ def rejoin_index(n_future: int, dt_s: float, rejoin_s: float | None) -> int:
 
 
 def fit_trajectory(
-    scene: Scene, current_pose: np.ndarray, rejoin_s: float | None = None
+    scene: Scene, current_pose: np.ndarray, rejoin_s: float | None
 ) -> tuple[CubicHermiteSpline, np.ndarray, np.ndarray]:
     """The spline through the oldest past pose, ``current_pose`` [3] and the logged future pose
     where it rejoins the log (the last one, or ``rejoin_s`` ahead; see the module docstring).

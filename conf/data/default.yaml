@@ -13,4 +13,4 @@ perturbation:
   max_curvature_per_m: 0.2
   attempts: 5
   min_speed_mps: 2.0
-  rejoin_s: null      # null: the fit rejoins the log at the last future pose (2 s); see perturb.py
+  rejoin_s: 1.0       # the fit rejoins the log 1 s ahead (null: at the last future pose); perturb.py
