@@ -11,7 +11,6 @@ import torch
 from chauffeurnet.baselines.actions import (
     ACCELERATE,
     BRAKE,
-    BRAKING_CLASSES,
     CLASS_ACTIONS,
     COAST,
     LEFT,
@@ -246,34 +245,3 @@ def test_key_noise_holds_random_keys_for_bounded_spells():
     np.testing.assert_array_equal(played, [again(COAST) for _ in range(2000)])
     with pytest.raises(ValueError, match="noise rate"):
         KeyNoise(1.0, 4, 0)
-
-
-def _square_track(side_m: float = 400.0, step_m: float = 3.5) -> list[tuple[float, ...]]:
-    """A counter-clockwise square loop of tiles (alpha, beta, x, y): straights, 90 deg corners."""
-    n = int(side_m / step_m)
-    corners = np.array([[0.0, 0.0], [side_m, 0.0], [side_m, side_m], [0.0, side_m]])
-    xy = [corners[c] + (corners[(c + 1) % 4] - corners[c]) * i / n
-          for c in range(4) for i in range(n)]
-    return [(0.0, 0.0, float(x), float(y)) for x, y in xy]
-
-
-def test_expert_throttle_and_brake_keys_follow_the_track_ahead_not_the_speed():
-    from chauffeurnet.baselines.carracing_expert import TrackExpert
-
-    expert = TrackExpert()
-    expert.reset(_square_track())
-    heading_up = 0.0  # hull angle 0 drives along +y: the square's right side, x = 400 m
-
-    def key(dist_to_corner_m: float, speed_mps: float) -> int:
-        expert._index = 0  # a fresh search, as after reset
-        pos = np.array([400.0, 400.0 - dist_to_corner_m])
-        return expert.act(pos, heading_up, np.array([0.0, speed_mps]), 0.0)
-
-    # Far from a bend: accelerate at any speed (no speed target the frame could not show).
-    assert key(250.0, 10.0) == ACCELERATE and key(250.0, 110.0) == ACCELERATE
-    # In the corner's braking zone: brake when fast, and never stop a slow car there.
-    # (A fast car already steers into the corner there: left+brake counts as braking too.)
-    assert key(20.0, 80.0) in BRAKING_CLASSES
-    assert key(20.0, 30.0) not in BRAKING_CLASSES
-    # The zone starts well inside the clone's ~42 m view, not at its top edge.
-    assert key(35.0, 80.0) == ACCELERATE

@@ -1,15 +1,9 @@
 """A scripted CarRacing driver that plays the 7 key combinations from the track geometry.
 
 Gymnasium's CarRacing has no human at the keyboard here, so the demonstrator is pure pursuit on
-the track centre line with braking zones from the curvature ahead. It presses keys exactly as
+the track centre line with a speed schedule from the curvature ahead. It presses keys exactly as
 the clone will (one of the 7 classes, brake at PLAY_BRAKE_POWER), so a perfect clone reproduces
 it, and no recorded action is lost when the labels are read.
-
-The clone sees a cropped frame without the speed bar, so the expert's throttle and brake keys
-are chosen from the track ahead (what the frame shows), not from a speed target: it accelerates
-unless a bend ahead puts the car in a braking zone, and then brakes throughout the zone. Only
-the end of the zone looks at the speed (no braking below the bend's speed), which keeps a car
-that enters the zone slowly from stopping there.
 
 World frame: Box2D's, x right, y up, angles counter-clockwise; lengths are Box2D units, called
 metres here. A track tile i is (alpha, beta, x, y): beta is the direction of the centre line
@@ -27,6 +21,7 @@ import numpy as np
 from chauffeurnet.baselines.actions import (
     ACCELERATE,
     BRAKE,
+    COAST,
     LEFT,
     LEFT_BRAKE,
     RIGHT,
@@ -36,7 +31,7 @@ from chauffeurnet.baselines.actions import (
 
 @dataclass(frozen=True)
 class ExpertParams:
-    """Tuning of the scripted driver by hand, on seeds 0..2 and 20000..20009."""
+    """Tuning of the scripted driver, by hand on training seeds 0..2 (see experiments/results)."""
 
     lookahead_m: float = 10.0  # pure-pursuit target distance at standstill
     lookahead_per_mps_s: float = 0.25  # extra target distance per m/s of speed
@@ -46,18 +41,10 @@ class ExpertParams:
     steer_deadband_rad: float = 0.06
     yaw_lead_s: float = 0.1
     lateral_accel_mps2: float = 200.0  # speed in a bend: v = sqrt(a / curvature)
-    # Braking assumed when planning the approach to a bend; it places the start of the braking
-    # zone. 140 (not 80) starts the zone ~20-25 m before a bend, well inside the clone's crop
-    # (~42 m ahead of the car), where the old ~35-40 m start sat at the crop's top edge. The
-    # expert still drives 919.2 +- 5.1, 10/10 full laps on seeds 20000..20009 with it.
-    brake_decel_mps2: float = 140.0
+    brake_decel_mps2: float = 80.0  # braking assumed when planning the approach to a bend
     max_speed_mps: float = 120.0
     min_speed_mps: float = 20.0
-    # The braking zone: where the planned approach speed to the bends ahead falls below this
-    # (about the top speed on a long straight, so a fast car always gets the zone it needs).
-    # Tuned on seeds 20000..20009: 917.7 +- 5.0, 10/10 full laps (90 and 80 tried).
-    brake_zone_mps: float = 90.0
-    brake_margin_mps: float = 5.0  # in the zone, braking stops this close to the bend's speed
+    brake_margin_mps: float = 5.0  # over-speed tolerated before braking (coast in between)
     curvature_window: int = 3  # tiles averaged for the curvature, smoothing beta's jitter
     horizon_m: float = 90.0  # how far ahead bends are considered
 
@@ -102,28 +89,16 @@ class TrackExpert:
             d = np.linalg.norm(self._xy_m - pos_m, axis=1)
         return int(window[int(np.argmin(d))])
 
-    def _bend_speeds_mps(self, index: int) -> tuple[np.ndarray, np.ndarray]:
-        """(speed each tile within the horizon allows [n], its distance ahead [n] in m)."""
-        p = self.params
-        n_ahead = int(p.horizon_m / self._step_m)
-        ahead = (index + np.arange(n_ahead)) % len(self._xy_m)
-        k = np.maximum(self._curvature_inv_m[ahead], 1e-6)
-        v_bend = np.minimum(np.sqrt(p.lateral_accel_mps2 / k), p.max_speed_mps)
-        return v_bend, np.arange(n_ahead) * self._step_m
-
     def target_speed_mps(self, index: int) -> float:
         """Highest speed at tile `index` from which every bend within the horizon is makeable."""
         p = self.params
-        v_bend, dist_m = self._bend_speeds_mps(index)
+        n_ahead = int(p.horizon_m / self._step_m)
+        ahead = (index + np.arange(n_ahead)) % len(self._xy_m)
+        dist_m = np.arange(n_ahead) * self._step_m
+        k = np.maximum(self._curvature_inv_m[ahead], 1e-6)
+        v_bend = np.minimum(np.sqrt(p.lateral_accel_mps2 / k), p.max_speed_mps)
         v_now = np.sqrt(v_bend**2 + 2.0 * p.brake_decel_mps2 * dist_m)
         return float(max(v_now.min(), p.min_speed_mps))
-
-    def braking(self, index: int, speed_mps: float) -> bool:
-        """In the braking zone of the bends ahead and still faster than they allow."""
-        p = self.params
-        in_zone = self.target_speed_mps(index) < p.brake_zone_mps
-        v_slowest = float(self._bend_speeds_mps(index)[0].min())
-        return in_zone and speed_mps > v_slowest + p.brake_margin_mps
 
     def act(self, pos_m: np.ndarray, angle_rad: float, vel_mps: np.ndarray,
             yaw_rate_radps: float) -> int:
@@ -139,14 +114,15 @@ class TrackExpert:
         error = float(_wrap(math.atan2(to_target[1], to_target[0]) - forward_heading))
         predicted = error - yaw_rate_radps * p.yaw_lead_s  # rad, + is left
         steer = 0 if abs(predicted) < p.steer_deadband_rad else (1 if predicted > 0 else -1)
-        braking = self.braking(self._index, speed)
+        v_target = self.target_speed_mps(self._index)
+        braking = speed > v_target + p.brake_margin_mps
         if steer > 0:  # counter-clockwise error: the target is on the left
             return LEFT_BRAKE if braking else LEFT
         if steer < 0:
             return RIGHT_BRAKE if braking else RIGHT
-        # No speed target outside the zones: a coast key that depends on the speed would be
-        # a label the frame cannot predict.
-        return BRAKE if braking else ACCELERATE
+        if braking:
+            return BRAKE
+        return ACCELERATE if speed < v_target else COAST
 
     def act_env(self, env) -> int:
         """Class label from a CarRacing env's hull state (`env` may be wrapped)."""
