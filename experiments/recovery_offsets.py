@@ -9,7 +9,8 @@ panels: the distance to the nearest lane centre over the closed loop (median and
 the dashed line is the 0.5 m that ``recover`` allows over the last 2 s), and the plans' own
 lateral return: for every plan made while the car was 0.4-1.0 m off a lane centre, the planned
 offset at each waypoint divided by the offset at planning time (1 = no return, 0 = back on the
-centre). Prints the outcomes and the medians it plots.
+centre). Prints the outcomes, the medians it plots, and the mean signed offset towards the
+inside of the curve over each episode's last 2 s (negative: the car holds the outside).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from chauffeurnet.evaluation.rollout import run_rollout
 from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
 
 OFFSET_BAND_M = (0.4, 1.0)  # plans made this far off a lane centre enter the right panel
+LAST_FRAMES = 10  # 2 s at 5 Hz: the window ``recover`` judges
 
 
 def plan_world(origin: np.ndarray, waypoints_m: np.ndarray) -> np.ndarray:
@@ -45,13 +47,16 @@ def plan_world(origin: np.ndarray, waypoints_m: np.ndarray) -> np.ndarray:
 
 def drive(checkpoint: Path, seeds: list[int]) -> dict:
     planner = ChauffeurNetPlanner(checkpoint)
-    offsets, returns, outcomes = [], [], Counter()
+    offsets, returns, inside_m, outcomes = [], [], [], Counter()
     for seed in seeds:
         planner.reset("recovery", seed)
         rollout = run_rollout("recovery", seed, planner)
         trace = rollout.trace
         outcomes[outcome(trace)] += 1
-        offsets.append(np.abs(fit_to_lanes(trace.the_map, trace.ego[:, :3]).lateral_m))
+        lateral_m = fit_to_lanes(trace.the_map, trace.ego[:, :3]).lateral_m  # positive: left
+        offsets.append(np.abs(lateral_m))
+        turn = np.sign(np.unwrap(trace.ego[:, 2])[-1] - trace.ego[0, 2])  # +1: a left curve
+        inside_m.append(float(turn * np.median(lateral_m[-LAST_FRAMES:])))
         for frame, plan in rollout.plans:
             origin = trace.ego[frame - rollout.takeover_frame, :3]
             poses = np.concatenate([origin[None], plan_world(origin, plan.waypoints_m)])
@@ -60,7 +65,8 @@ def drive(checkpoint: Path, seeds: list[int]) -> dict:
             if OFFSET_BAND_M[0] <= abs(lateral[0]) <= OFFSET_BAND_M[1] and np.all(
                     np.abs(lateral) < 1.75):
                 returns.append(lateral[1:] / lateral[0])
-    return {"offsets": offsets, "returns": np.array(returns), "outcomes": outcomes}
+    return {"offsets": offsets, "returns": np.array(returns), "outcomes": outcomes,
+            "inside_m": float(np.mean(inside_m))}
 
 
 def main() -> None:
@@ -97,7 +103,8 @@ def main() -> None:
                      label=f"{label} ({len(result['returns'])} plans)")
         print(f"{label}: {shown}; median offset at 2, 4, 6 s: "
               f"{np.round(median[[10, 20, 30]], 2).tolist()} m; planned offset / offset now, "
-              f"w0..w9: {np.round(mean_return, 2).tolist()}", flush=True)
+              f"w0..w9: {np.round(mean_return, 2).tolist()}; offset towards the curve's inside "
+              f"over the last 2 s: {result['inside_m']:+.2f} m", flush=True)
     ax_time.axhline(RECOVERED_LATERAL_M, color="k", ls="--", lw=1)
     ax_time.set(xlabel="time since takeover (s)", ylabel="distance to the nearest lane centre (m)",
                 title=f"recovery seeds {seeds[0]}..{seeds[-1]}: median and each episode",

@@ -13,10 +13,12 @@ Our choices where the paper is silent (each a field of ``PerturbationConfig``):
   with its logged velocity; the logged future follows unchanged, as a driver who corrects within
   about a second would, and the last future pose stays fixed. ``rejoin_s=None`` rejoins only at
   the last future pose (the whole 2 s future one cubic from the jittered present: the slowest
-  smooth return there is; what the runs before this option used). Why: replanned every 0.2 s,
-  plans that return slowly keep the car off the lane centre. Measured on M4 continued 2,000
-  steps from the same checkpoint with and without it: recovery 45 % against 30 % of seeds 0..19,
-  10 against 6 of the tuning seeds 100..119 (`experiments/results/recovery_rejoin/`).
+  smooth return there is; what the runs before this option used). Why: M4's plans from an
+  offset returned too slowly for the car, replanned every 0.2 s, to get back to the lane
+  centre. Measured on M4 continued 2,000 steps from the same checkpoint with and without it:
+  recovery 45 % against 30 % of seeds 0..19, 10 against 6 of the tuning seeds 100..119
+  (`experiments/results/recovery_rejoin/`; the average plan profile changed little, so the
+  gain is measured but its mechanism is not shown).
 - The jitter is drawn in the agent frame (longitudinal and lateral, +-0.5 m) and heading
   (+-pi/3), uniformly, as in the paper.
 - A fit is rejected when its curvature anywhere exceeds ``max_curvature_per_m`` (default 0.2 /m,
