@@ -17,6 +17,9 @@ rollout:
   t_pose_s: 8.0
   t_scene_s: 1.0
   env_config: {}      # passed to every scenario's gymnasium.make config
+  # Plan-tracking controller: ControllerConfig's fields (chauffeurnet/planning/controller.py),
+  # its defaults where empty, e.g. +rollout.controller.lookahead_time_s=0.6
+  controller: {}
 hydra:
   run:
     dir: ${out_dir}

@@ -10,6 +10,7 @@ from hydra import compose, initialize_config_dir
 from chauffeurnet.evaluation import suite
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import SuiteJob, evaluate, run_job
+from chauffeurnet.planning.controller import ControllerConfig
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
@@ -84,3 +85,19 @@ def test_the_planning_process_uses_the_configured_torch_threads(monkeypatch):
         torch.set_num_threads(before)
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
         assert compose("evaluate", overrides=["planner=expert"]).threads == 1
+
+
+def test_controller_settings_come_from_the_command_line():
+    from chauffeurnet.evaluate import rollout_config
+
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        default = compose("evaluate", overrides=["planner=expert"])
+        tuned = compose("evaluate", overrides=["+rollout.controller.lookahead_time_s=0.6",
+                                               "+rollout.controller.rear_axle_path=false"])
+        typo = compose("evaluate", overrides=["+rollout.controller.lookahead_s=0.6"])
+    assert rollout_config(default.rollout).controller == ControllerConfig()
+    controller = rollout_config(tuned.rollout).controller
+    assert (controller.lookahead_time_s, controller.rear_axle_path) == (0.6, False)
+    assert controller.min_lookahead_m == ControllerConfig().min_lookahead_m
+    with pytest.raises(ValueError, match="lookahead_s"):
+        rollout_config(typo.rollout)
