@@ -14,7 +14,6 @@ seeds 0..19, so that tuning does not fit the test.
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from collections import Counter
 from dataclasses import asdict
@@ -23,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from chauffeurnet.atomic import write_text_atomic
 from chauffeurnet.evaluation.geometry import fit_to_lanes
 from chauffeurnet.evaluation.outcomes import outcome
 from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
@@ -99,10 +99,7 @@ def main() -> None:
         lines.append(f"- {name}: {', '.join(f'{f}={asdict(setting)[f]}' for f in TUNED)}")
     lines += ["", f"Wall time {time.perf_counter() - start:.0f} s."]
     if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = args.out.with_name(f".{args.out.name}.tmp")
-        tmp.write_text("\n".join(lines) + "\n")
-        os.replace(tmp, args.out)
+        write_text_atomic(args.out, "\n".join(lines) + "\n")
         print(f"wrote {args.out}")
 
 

@@ -16,7 +16,6 @@ inside of the curve over each episode's last 2 s (negative: the car holds the ou
 from __future__ import annotations
 
 import argparse
-import os
 from collections import Counter
 from pathlib import Path
 
@@ -31,6 +30,7 @@ from chauffeurnet.evaluation.geometry import fit_to_lanes
 from chauffeurnet.evaluation.outcomes import RECOVERED_LATERAL_M, outcome
 from chauffeurnet.evaluation.rollout import run_rollout
 from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
+from chauffeurnet.training.plots import save_figure
 
 OFFSET_BAND_M = (0.4, 1.0)  # plans made this far off a lane centre enter the right panel
 LAST_FRAMES = 10  # 2 s at 5 Hz: the window ``recover`` judges
@@ -115,10 +115,7 @@ def main() -> None:
                 title=f"plans made {OFFSET_BAND_M[0]}-{OFFSET_BAND_M[1]} m off a lane centre")
     ax_plan.legend(fontsize=8)
     fig.tight_layout()
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_name(f".{args.out.stem}.tmp{args.out.suffix}")
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, args.out)
+    save_figure(fig, args.out, dpi=110)
     print(f"wrote {args.out}")
 
 

@@ -11,9 +11,10 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
+from chauffeurnet.atomic import write_json_atomic
 from experiments.paper_ablation import record, stages
 from experiments.paper_ablation.paper import MODELS, PAPER_SCENARIOS
-from experiments.paper_ablation.record import StudyRecord, write_json_atomic
+from experiments.paper_ablation.record import StudyRecord
 from experiments.paper_ablation.run import Given, Study, parse_args
 from experiments.paper_ablation.stages import StudyOptions
 

@@ -15,6 +15,7 @@ import torch
 from hydra.utils import to_absolute_path
 from omegaconf import DictConfig
 
+from chauffeurnet.atomic import write_json_atomic
 from chauffeurnet.baselines import carracing_dagger as dagger
 from chauffeurnet.baselines import carracing_pipeline as pipeline
 
@@ -80,11 +81,7 @@ def run(cfg: DictConfig) -> dict:
             e.driver, seeds, _path(e.checkpoint), _path(e.video), progress=cfg.progress
         )
         if e.report is not None:
-            report = _path(e.report)
-            report.parent.mkdir(parents=True, exist_ok=True)
-            tmp = report.with_name(report.name + ".tmp")  # a killed run leaves no half report
-            tmp.write_text(json.dumps(summary, indent=1) + "\n")
-            tmp.replace(report)
+            write_json_atomic(_path(e.report), summary)  # a killed run leaves no half report
         return summary
     raise ValueError(f"command must be one of {COMMANDS}, got {cfg.command!r}")
 

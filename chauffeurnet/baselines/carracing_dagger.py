@@ -14,7 +14,6 @@ killed mid-iteration resumes by redoing that iteration, which is deterministic g
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import time
 from dataclasses import asdict, dataclass
@@ -22,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from chauffeurnet.atomic import atomic_path, write_json_atomic
 from chauffeurnet.baselines.actions import NUM_CLASSES, action_to_class
 from chauffeurnet.baselines.carracing_pipeline import train_from_file
 from chauffeurnet.baselines.carracing_play import (
@@ -134,17 +134,9 @@ def aggregate(previous: Path, frames: np.ndarray, actions: np.ndarray, out: Path
     return len(old_frames) + len(frames)
 
 
-def _write_json_atomic(path: Path, data: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    os.replace(tmp, path)
-
-
 def _copy_atomic(src: Path, dst: Path) -> None:
-    dst.parent.mkdir(parents=True, exist_ok=True)
-    tmp = dst.with_name(dst.name + ".tmp")
-    shutil.copyfile(src, tmp)
-    os.replace(tmp, dst)
+    with atomic_path(dst) as tmp:
+        shutil.copyfile(src, tmp)
 
 
 def _start_state(s: DaggerSettings, train: TrainOptions, out_dir: Path) -> dict:
@@ -235,5 +227,5 @@ def run_dagger(
             }
         )
         state.update(iteration=i, aggregate=str(data), checkpoint=str(ckpt))
-        _write_json_atomic(out_dir / STATE_FILE, state)  # last: this iteration is finished
+        write_json_atomic(out_dir / STATE_FILE, state)  # last: this iteration is finished
     return state

@@ -6,22 +6,19 @@ frames [T, 96, 96, 3] uint8 RGB, actions [T, 3] float32 [steering, throttle, bra
 from __future__ import annotations
 
 import gzip
-import os
 import pickle
 from pathlib import Path
 
 import numpy as np
 
+from chauffeurnet.atomic import atomic_path
+
 
 def save_demonstrations(path: str | Path, frames: np.ndarray, actions: np.ndarray) -> None:
     """Writes atomically (temp name, then rename) so a killed run never leaves half a file."""
     frames, actions = _validated(np.asarray(frames), np.asarray(actions), str(path))
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    with gzip.open(tmp, "wb", compresslevel=6) as f:
+    with atomic_path(path) as tmp, gzip.open(tmp, "wb", compresslevel=6) as f:
         pickle.dump((frames, actions), f, protocol=pickle.HIGHEST_PROTOCOL)
-    os.replace(tmp, path)
 
 
 def load_demonstrations(path: str | Path) -> tuple[np.ndarray, np.ndarray]:

@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from chauffeurnet.atomic import atomic_path
 from chauffeurnet.baselines.actions import NUM_CLASSES
 from chauffeurnet.baselines.network import BCNet
 
@@ -129,11 +130,8 @@ def train_classifier(
 
 def save_checkpoint(path: str | Path, model: BCNet, meta: dict) -> None:
     """Weights plus `meta` (config, history); written to a temp name, then renamed."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save({"model": model.state_dict(), "meta": meta}, tmp)
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        torch.save({"model": model.state_dict(), "meta": meta}, tmp)
 
 
 def load_checkpoint(path: str | Path) -> tuple[BCNet, dict]:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import time
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
@@ -19,6 +18,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from chauffeurnet.atomic import write_json_atomic
 from chauffeurnet.data.episode import Episode, EpisodeFormatError
 from chauffeurnet.parallel import map_unordered
 from chauffeurnet.scenario_names import env_id, file_stem
@@ -200,10 +200,7 @@ def _write_manifest(
         "per_scenario": per_scenario,
         "episodes": episodes,
     }
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=f".{MANIFEST_NAME}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        json.dump(manifest, f, indent=1)
-    os.replace(tmp, out / MANIFEST_NAME)
+    write_json_atomic(out / MANIFEST_NAME, manifest)
     return manifest
 
 

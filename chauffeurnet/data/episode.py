@@ -10,7 +10,6 @@ from __future__ import annotations
 import io
 import json
 import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from chauffeurnet.atomic import atomic_path
 from rasterizer.scene import Lane, LineKind, MapData, Scene, StopLine, TrafficLight
 
 FORMAT_VERSION = 1
@@ -248,16 +248,10 @@ class Episode:
         buffer = io.BytesIO()
         header_bytes = np.frombuffer(json.dumps(header).encode(), np.uint8)
         np.savez_compressed(buffer, header=header_bytes, **arrays)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(buffer.getvalue())
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_path(path) as tmp, tmp.open("wb") as f:
+            f.write(buffer.getvalue())
+            f.flush()
+            os.fsync(f.fileno())
         return path
 
     @classmethod

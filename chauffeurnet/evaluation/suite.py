@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from chauffeurnet.atomic import atomic_path
 from chauffeurnet.evaluation.metrics import episode_metrics, progress_m
 from chauffeurnet.evaluation.outcomes import labels_of, outcome
 from chauffeurnet.evaluation.planners import EXPERT, make_planner
@@ -133,12 +134,10 @@ def summary_markdown(summary: list[dict[str, Any]], planner: str) -> str:
 
 def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
     columns = list(dict.fromkeys(k for r in rows for k in r))
-    tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("w", newline="") as f:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as f:
         writer = csv.DictWriter(f, columns)
         writer.writeheader()
         writer.writerows(rows)
-    os.replace(tmp, path)
 
 
 def evaluate(

@@ -9,6 +9,7 @@ import cv2
 import imageio.v2 as imageio
 import numpy as np
 
+from chauffeurnet.atomic import atomic_path
 from chauffeurnet.planning.plan import Plan
 from rasterizer.frame import RasterConfig, transform_points, world_to_pixel_matrix
 from rasterizer.rasterizer import Rasterizer
@@ -44,8 +45,6 @@ def side_by_side(sim_rgb: np.ndarray, panel: np.ndarray) -> np.ndarray:
 def write_gif(path: str | os.PathLike, frames: list[np.ndarray], fps: float) -> Path:
     """An animated GIF, written to a temporary name and renamed into place."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.gif")
-    imageio.mimsave(tmp, frames, duration=1000.0 / fps, loop=0)
-    os.replace(tmp, path)
+    with atomic_path(path, suffix=".gif") as tmp:
+        imageio.mimsave(tmp, frames, duration=1000.0 / fps, loop=0)
     return path

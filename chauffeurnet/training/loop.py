@@ -21,6 +21,7 @@ from torch.nn.parallel import DistributedDataParallel
 from torch.utils.data import DataLoader, Subset
 from tqdm import tqdm
 
+from chauffeurnet.atomic import atomic_path
 from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig, split_episodes
 from chauffeurnet.data.perturb import PerturbationConfig
@@ -130,12 +131,10 @@ class MetricsLog:
         for key, value in values.items():
             self.writer.add_scalar(key, value, step)
         columns = sorted({k for r in self.rows for k in r} - {"step"})
-        tmp = self.path.with_suffix(".csv.tmp")
-        with tmp.open("w", newline="") as f:
+        with atomic_path(self.path) as tmp, tmp.open("w", newline="") as f:
             writer = csv.DictWriter(f, ["step", *columns])
             writer.writeheader()
             writer.writerows(self.rows)
-        tmp.replace(self.path)
 
     def close(self) -> None:
         if self.writer is not None:

@@ -22,6 +22,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # after use("Agg"): no display here
 
+from chauffeurnet.atomic import atomic_path
+
 LOSS_TERMS = ("waypoint", "subpixel", "heading", "speed", "box", "collision", "on_road",
               "geometry", "road_mask", "perception")
 
@@ -88,11 +90,11 @@ def plot_training_curves(metrics_csv: str | os.PathLike | Sequence[str | os.Path
 def save_figure(fig: plt.Figure, out_png: str | os.PathLike, dpi: int) -> Path:
     """Save to a temporary name beside ``out_png``, close the figure, rename into place."""
     out = Path(out_png)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.stem}.tmp.png")
-    fig.savefig(tmp, dpi=dpi)
-    plt.close(fig)
-    os.replace(tmp, out)
+    try:
+        with atomic_path(out, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=dpi)
+    finally:
+        plt.close(fig)
     return out
 
 

@@ -12,27 +12,12 @@ import os
 import platform
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from chauffeurnet.atomic import write_json_atomic
+
 REPO = Path(__file__).resolve().parents[2]
-
-
-def write_json_atomic(path: str | os.PathLike, data: Any) -> Path:
-    """``json.dump`` to a temporary file beside ``path``, then ``os.replace`` onto it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=1)
-            f.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 def git_state(repo: Path = REPO) -> dict[str, Any]:

@@ -51,6 +51,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
+from chauffeurnet.atomic import write_json_atomic
 from experiments.paper_ablation import stages as st
 from experiments.paper_ablation.layout import (
     COMMITTED_REFERENCES,
@@ -60,7 +61,7 @@ from experiments.paper_ablation.layout import (
     model_sources,
 )
 from experiments.paper_ablation.paper import MODELS, PAPER_SCENARIOS
-from experiments.paper_ablation.record import REPO, StudyRecord, write_json_atomic
+from experiments.paper_ablation.record import REPO, StudyRecord
 
 STAGES = ("collect", "train", "open_loop", "closed_loop", "report")
 Runner = Callable[[list[str], dict[str, str]], None]

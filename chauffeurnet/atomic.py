@@ -1,0 +1,47 @@
+"""Files that appear whole or not at all: write to a temporary name beside the target, then
+rename onto it (``os.replace`` is atomic within one file system). A killed run leaves the old
+file, or none, never half a new one."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+# mkstemp makes files readable by their owner only; the renamed file gets the usual mode.
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike, suffix: str = "") -> Iterator[Path]:
+    """A fresh temporary path beside ``path`` (its folder created) to write to. It is renamed
+    onto ``path`` when the block ends, and removed when the block raises. ``suffix`` ends the
+    temporary name, for writers that pick the format from it (``.png``, ``.gif``)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{suffix}")
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        os.chmod(tmp, 0o666 & ~_UMASK)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
+
+
+def write_json_atomic(path: str | os.PathLike, data: Any) -> Path:
+    """``data`` as indented JSON with a final newline."""
+    return write_text_atomic(path, json.dumps(data, indent=1) + "\n")
