@@ -27,13 +27,12 @@ import numpy as np
 import torch
 
 from chauffeurnet.evaluation.geometry import fit_to_lanes
-from chauffeurnet.evaluation.outcomes import RECOVERED_LATERAL_M, outcome
+from chauffeurnet.evaluation.outcomes import RECOVERED_LATERAL_M, RECOVERED_WINDOW_S, outcome
 from chauffeurnet.evaluation.rollout import run_rollout
 from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
 from chauffeurnet.training.plots import save_figure
 
 OFFSET_BAND_M = (0.4, 1.0)  # plans made this far off a lane centre enter the right panel
-LAST_FRAMES = 10  # 2 s at 5 Hz: the window ``recover`` judges
 
 
 def plan_world(origin: np.ndarray, waypoints_m: np.ndarray) -> np.ndarray:
@@ -56,7 +55,8 @@ def drive(checkpoint: Path, seeds: list[int]) -> dict:
         lateral_m = fit_to_lanes(trace.the_map, trace.ego[:, :3]).lateral_m  # positive: left
         offsets.append(np.abs(lateral_m))
         turn = np.sign(np.unwrap(trace.ego[:, 2])[-1] - trace.ego[0, 2])  # +1: a left curve
-        inside_m.append(float(turn * np.median(lateral_m[-LAST_FRAMES:])))
+        window = max(1, round(RECOVERED_WINDOW_S / trace.dt_s))  # the frames ``recover`` judges
+        inside_m.append(float(turn * np.median(lateral_m[-window:])))
         for frame, plan in rollout.plans:
             origin = trace.ego[frame - rollout.takeover_frame, :3]
             poses = np.concatenate([origin[None], plan_world(origin, plan.waypoints_m)])
