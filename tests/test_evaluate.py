@@ -73,10 +73,7 @@ def test_stock_highway_env_runs_with_any_planner(planner):
 def test_the_planning_process_uses_the_configured_torch_threads(monkeypatch):
     before = torch.get_num_threads()
     monkeypatch.setattr(suite, "make_planner", lambda spec, device: BrokenPlanner())
-    # registered with monkeypatch so that it is removed afterwards, then emptied: run_job loads
-    # the planner itself, with the job's thread count
-    monkeypatch.setitem(suite._PLANNERS, ("threads-probe", "cpu"), None)
-    del suite._PLANNERS[("threads-probe", "cpu")]
+    monkeypatch.setattr(suite, "_PLANNERS", {})  # empty: run_job loads the planner itself
     try:
         run_job(SuiteJob("nudge", 0, "threads-probe", RolloutConfig(), compare_to_expert=False,
                          threads=1))

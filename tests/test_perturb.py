@@ -103,6 +103,7 @@ def test_an_early_rejoin_keeps_the_logged_future_from_the_rejoin_on(scene):
 def test_an_early_rejoin_returns_faster_than_the_whole_horizon_fit(scene):
     """The same jitter (same seed): the early rejoin is closer to the log at every step before
     the rejoin, which is what the option is for."""
+    compared = 0
     for seed in range(10):
         late = perturb_scene(scene, np.random.default_rng(seed),
                              PerturbationConfig(rejoin_s=None)).scene
@@ -112,7 +113,9 @@ def test_an_early_rejoin_returns_faster_than_the_whole_horizon_fit(scene):
         gap_late = np.linalg.norm(late.future_poses[:4, :2] - scene.future_poses[:4, :2], axis=1)
         gap_early = np.linalg.norm(early.future_poses[:4, :2] - scene.future_poses[:4, :2],
                                    axis=1)
+        compared += 1
         assert np.all(gap_early[1:] < gap_late[1:])
+    assert compared >= 5  # most seeds draw the same jitter for both fits
 
 
 def test_rejoin_must_be_positive():
