@@ -5,7 +5,9 @@ good teacher: gentler acceleration and braking, a longer time gap, softer latera
 (steering reacts over ~0.35 s and lane offsets decay over ~1 s, so 5 Hz logs show no chatter),
 lane changes that consider the followers (politeness), a longer stand-off behind stationary
 obstacles so that it can still steer around them, and lane changes from low speed when a
-stationary obstacle blocks its lane.
+stationary obstacle blocks its lane. On an undivided street it overtakes through the oncoming
+lane only when every oncoming road user is far enough away for the whole pass, and returns to
+its own lane as soon as it has cleared what it passed.
 
 External mode: ``set_controls(steering_rad, acceleration_mps2)`` holds a command until the
 next one. Steering uses highway-env's sign: positive steering turns clockwise seen from above,
@@ -18,6 +20,7 @@ import numpy as np
 from highway_env import utils
 from highway_env.vehicle.kinematics import Vehicle
 
+from chauffeurnet.sim.road import LaneIndex, neighbours_with_gaps, opposed_lanes, same_direction
 from chauffeurnet.sim.vehicles import TrafficVehicle
 
 
@@ -47,6 +50,13 @@ class EgoVehicle(TrafficVehicle):
     STATIC_STANDOFF_M = 6.0  # extra gap behind a stationary obstacle, room to steer around it
     MIN_STEER_SPEED_MPS = 2.0
     CREEP_SPEED_MPS = 3.0  # while pulling out around a stationary obstacle
+    # Passing through an oncoming lane
+    PASS_LOOKAHEAD_M = 100.0  # a stationary obstacle this close ahead is still being passed
+    PASS_BEYOND_M = 15.0  # a pass ends this far past the obstacle's front (back in lane)
+    PASS_ACC_MPS2 = 1.0  # the pass's average acceleration, for its duration
+    ONCOMING_MARGIN_M = 25.0  # spare distance to an oncoming road user when the pass ends
+    RETURN_CLEARANCE_M = 3.0  # bumper to bumper, ahead of what was passed, before returning
+    ABORT_ROOM_M = 8.0  # bumper to bumper behind the obstacle to abort a pass into
     MAX_COMMAND_STEERING_RAD = np.pi / 3
     MAX_COMMAND_ACC_MPS2 = 6.0
 
@@ -113,9 +123,13 @@ class EgoVehicle(TrafficVehicle):
         return gap_m
 
     def change_lane_policy(self) -> None:
-        """Stock MOBIL, except that a stationary obstacle ahead allows changing at low speed."""
+        """Stock MOBIL, except that a stationary obstacle ahead allows changing at low speed,
+        and that in an oncoming lane the only move is back to our own lane, when clear."""
         if self.lane_index != self.target_lane_index:
             super().change_lane_policy()  # stock handling of an ongoing change
+            return
+        if self.lane_index in opposed_lanes(self.road.network):
+            self._return_from_oncoming_lane()
             return
         front, _ = self.road.neighbour_vehicles(self, self.lane_index)
         blocked = front is not None and abs(front.speed) < 0.5 and self.lane_distance_to(front) < 40
@@ -129,6 +143,60 @@ class EgoVehicle(TrafficVehicle):
             if lane.is_reachable_from(self.position) and self.mobil(lane_index):
                 self.target_lane_index = lane_index
                 return
+
+    def mobil(self, lane_index: LaneIndex) -> bool:
+        """Stock MOBIL; into an oncoming lane only when the pass can be completed."""
+        if lane_index in opposed_lanes(self.road.network):
+            front, gap_m, _, _ = neighbours_with_gaps(self.road, self, self.lane_index)
+            obstacle_end_m = 0.0 if front is None else gap_m + front.LENGTH / 2
+            if not self._oncoming_clear(lane_index, obstacle_end_m, self.ONCOMING_MARGIN_M):
+                return False
+        return super().mobil(lane_index)
+
+    def _oncoming_clear(self, lane_index: LaneIndex, obstacle_end_m: float,
+                        margin_m: float) -> bool:
+        """Every oncoming road user on ``lane_index`` is further ahead than the pass needs:
+        the pass, to ``PASS_BEYOND_M`` past the obstacle's front ``obstacle_end_m`` ahead,
+        at ``PASS_ACC_MPS2`` from the current speed (at least the creep speed), plus what
+        the oncoming user covers meanwhile, plus ``margin_m``."""
+        pass_m = obstacle_end_m + self.PASS_BEYOND_M
+        v0_mps = max(self.speed, self.CREEP_SPEED_MPS)
+        a_mps2 = self.PASS_ACC_MPS2
+        pass_s = (np.sqrt(v0_mps**2 + 2 * a_mps2 * pass_m) - v0_mps) / a_mps2
+        lane = self.road.network.get_lane(lane_index)
+        s_m = lane.local_coordinates(self.position)[0]
+        for other in self.road.vehicles:
+            if other is self or same_direction(self.heading, other.heading):
+                continue
+            s_other_m, lateral_m = lane.local_coordinates(other.position)
+            if s_other_m < s_m - self.LENGTH or not lane.on_lane(
+                    other.position, s_other_m, lateral_m, margin=1):
+                continue
+            if s_other_m - s_m < pass_m + max(other.speed, 0.0) * pass_s + margin_m:
+                return False
+        return True
+
+    def _return_from_oncoming_lane(self) -> None:
+        """Back to the neighbouring lane of our own direction once what we passed is
+        ``RETURN_CLEARANCE_M`` behind our rear; or, before the obstacle there, abort the pass
+        when an oncoming road user leaves no time for it and there is room behind it."""
+        opposed = opposed_lanes(self.road.network)
+        for lane_index in self.road.network.side_lanes(self.lane_index):
+            if lane_index in opposed:
+                continue
+            front, front_gap_m, rear, rear_gap_m = neighbours_with_gaps(self.road, self,
+                                                                        lane_index)
+            if rear is not None and (rear_gap_m - (self.LENGTH + rear.LENGTH) / 2
+                                     < self.RETURN_CLEARANCE_M):
+                continue
+            if front is not None and abs(front.speed) < 0.5 and (
+                    front_gap_m < self.PASS_LOOKAHEAD_M):
+                room_m = front_gap_m - (self.LENGTH + front.LENGTH) / 2
+                if room_m < self.ABORT_ROOM_M or self._oncoming_clear(
+                        self.lane_index, front_gap_m + front.LENGTH / 2, margin_m=0.0):
+                    continue  # still passing it
+            self.target_lane_index = lane_index
+            return
 
     def _lane_change_due(self) -> bool:
         if self.timer < self.LANE_CHANGE_DELAY:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
+from weakref import WeakKeyDictionary
 
 import numpy as np
 from highway_env.road.lane import AbstractLane
@@ -74,13 +75,13 @@ def neighbours_with_gaps(road: Road, vehicle: Vehicle, lane_index: LaneIndex | N
     searched = [(lane, 0.0)]
     for lanes in network.graph.get(_to, {}).values():
         nxt = lanes[min(_id, len(lanes) - 1)]
-        if _continues(lane.heading_at(lane.length), nxt.heading_at(0.0)):
+        if same_direction(lane.heading_at(lane.length), nxt.heading_at(0.0)):
             searched.append((nxt, lane.length))
     for to_dict in network.graph.values():
         lanes = to_dict.get(_from)
         if lanes:
             prev = lanes[min(_id, len(lanes) - 1)]
-            if _continues(prev.heading_at(prev.length), lane.heading_at(0.0)):
+            if same_direction(prev.heading_at(prev.length), lane.heading_at(0.0)):
                 searched.append((prev, -prev.length))
     s_front = s_rear = None
     v_front = v_rear = None
@@ -102,9 +103,10 @@ def neighbours_with_gaps(road: Road, vehicle: Vehicle, lane_index: LaneIndex | N
     return v_front, front_gap_m, v_rear, rear_gap_m
 
 
-def _continues(heading_end_rad: float, heading_start_rad: float) -> bool:
-    """A lane continues another when it does not turn back by more than 120 degrees."""
-    return abs((heading_start_rad - heading_end_rad + np.pi) % (2 * np.pi) - np.pi) < 2 * np.pi / 3
+def same_direction(heading_a_rad: float, heading_b_rad: float) -> bool:
+    """Two headings point the same way when they differ by less than 120 degrees: a lane
+    continues another, a road user is not oncoming."""
+    return abs((heading_b_rad - heading_a_rad + np.pi) % (2 * np.pi) - np.pi) < 2 * np.pi / 3
 
 
 def next_lane_on_path(
@@ -162,6 +164,37 @@ def lanes_ahead(
         out.append((index, lane, start_m))
         start_m += lane.length
     return out
+
+
+_OPPOSED_CACHE: WeakKeyDictionary = WeakKeyDictionary()
+
+
+def opposed_lanes(network: RoadNetwork) -> frozenset[LaneIndex]:
+    """Lanes that share their ground with a lane of the opposite direction: the oncoming half
+    of an undivided street, where overtaking means driving against traffic. A lane counts
+    when its midpoint lies on a lane heading more than 120 degrees away. Cached per network
+    (networks are built once per episode and not changed)."""
+    cached = _OPPOSED_CACHE.get(network)
+    if cached is not None:
+        return cached
+    indices = [(a, b, i) for a, to in network.graph.items() for b, lanes in to.items()
+               for i in range(len(lanes))]
+    opposed = set()
+    for index in indices:
+        lane = network.get_lane(index)
+        mid_xy = lane.position(lane.length / 2, 0.0)
+        heading = lane.heading_at(lane.length / 2)
+        for other in indices:
+            other_lane = network.get_lane(other)
+            if other == index or not other_lane.on_lane(mid_xy):
+                continue
+            s_m = other_lane.local_coordinates(mid_xy)[0]
+            if not same_direction(heading, other_lane.heading_at(s_m)):
+                opposed.add(index)
+                break
+    result = frozenset(opposed)
+    _OPPOSED_CACHE[network] = result
+    return result
 
 
 OFFROAD_MARGIN_M = 0.5

@@ -1,7 +1,9 @@
-"""Straight-road scenarios: a highway with speed-limit zones, nudging around a parked car,
-and a slow leader that cannot be passed."""
+"""Straight-road scenarios: a highway with speed-limit zones, nudging around a parked car on
+an undivided street, and a slow leader that cannot be passed."""
 
 from __future__ import annotations
+
+from highway_env.road.lane import LineType, StraightLane
 
 from chauffeurnet.sim.base_env import ChauffeurEnv
 from chauffeurnet.sim.geometry import Segment, chained_road
@@ -70,25 +72,52 @@ class HighwayEnv(ChauffeurEnv):
 
 
 class NudgeEnv(ChauffeurEnv):
-    """A two-lane street (both lanes our way); a car is parked in the ego's (right) lane, the
-    left lane is free or has one car to wait for. Standard variations: parked car
-    ``PARKED_AHEAD_M[seed % 4]`` ahead of the ego, ego speed ``START_SPEEDS_MPS[seed // 4]``
-    (the paper's 4 positions x 5 speeds)."""
+    """A car parked on the right, in the ego's lane. ``street="undivided"`` (the paper's
+    scene, default): one lane each way, and the way around is through the oncoming lane,
+    where oncoming cars may come; the expert waits until the pass is clear. ``"one_way"``:
+    two lanes our way (the scene of sessions 1-4), the left one free or with one car.
+    Standard variations: parked car ``PARKED_AHEAD_M[seed % 4]`` ahead of the ego, ego speed
+    ``START_SPEEDS_MPS[seed // 4]`` (the paper's 4 positions x 5 speeds); the traffic is drawn
+    from the seed."""
 
     PARKED_AHEAD_M = (30.0, 45.0, 60.0, 75.0)
     START_SPEEDS_MPS = (4.0, 6.0, 8.0, 10.0, 12.0)
+    STREETS = ("undivided", "one_way")
 
     @classmethod
     def default_config(cls) -> dict:
         config = super().default_config()
-        config.update({"speed_limit_mps": 13.9, "road_length_m": 400.0, "duration_s": 30.0,
-                       "left_lane_traffic_probability": 0.5, "parked_lateral_m": 0.4})
+        config.update({"speed_limit_mps": 13.9, "road_length_m": 500.0, "duration_s": 40.0,
+                       "street": "undivided", "parked_lateral_m": 0.4,
+                       # one_way: the chance of a car in the left lane
+                       "left_lane_traffic_probability": 0.5,
+                       # undivided: the chance of each oncoming car, and when the first one
+                       # reaches the parked car (seconds after the event)
+                       "oncoming_probabilities": [0.75, 0.5],
+                       "oncoming_meet_s": [-2.0, 10.0],
+                       "oncoming_speed_mps": [9.0, 13.0],
+                       "oncoming_spacing_m": [30.0, 80.0]})
         return config
+
+    def _street(self) -> str:
+        street = self.config["street"]
+        if street not in self.STREETS:
+            raise ValueError(f"nudge: config 'street' must be one of {self.STREETS}, "
+                             f"not {street!r}")
+        return street
 
     def _make_road(self) -> SignalRoad:
         limit = self.config["speed_limit_mps"]
-        return self._new_road(chained_road(
-            [Segment(self.config["road_length_m"], speed_limits_mps=(limit,))], 2, prefix="u"))
+        length_m = self.config["road_length_m"]
+        network = chained_road([Segment(length_m, speed_limits_mps=(limit,))], 2, prefix="u")
+        if self._street() == "undivided":
+            # The oncoming lane lies on our left lane (our way to overtake), on nodes of its
+            # own so that no route turns back onto it.
+            left = network.get_lane(("u0", "u1", 0))
+            network.add_lane("o0", "o1", StraightLane(
+                left.position(length_m, 0.0), left.position(0.0, 0.0), width=left.width,
+                line_types=(LineType.NONE, LineType.NONE), speed_limit=limit))
+        return self._new_road(network)
 
     def _make_vehicles(self) -> None:
         rng = self.np_random
@@ -103,7 +132,8 @@ class NudgeEnv(ChauffeurEnv):
         self._add_ego(ego_lane, start_m, speed_mps, "u1")
         lane = self.road.network.get_lane(ego_lane)
         # With an event delay the parked car is as far ahead as the ego gets by then.
-        parked_s_m = start_m + ahead_m + speed_mps * self.config["event_delay_s"]
+        delay_s = self.config["event_delay_s"]
+        parked_s_m = start_m + ahead_m + speed_mps * delay_s
         parked_xy = lane.position(parked_s_m, self.config["parked_lateral_m"])
         parked = ParkedVehicle(self.road, parked_xy, lane.heading_at(parked_s_m))
         self._register(parked)
@@ -111,12 +141,29 @@ class NudgeEnv(ChauffeurEnv):
         self.destination = ("u0", "u1", parked_s_m + 60.0)
         # Until the event the expert keeps its lane (it may slow down): the way around the
         # parked car is for whoever drives after the delay to find.
-        self.vehicle.enable_lane_change = self.config["event_delay_s"] <= 0
-        if rng.uniform() < self.config["left_lane_traffic_probability"]:
-            behind_m = float(rng.uniform(0.0, 40.0))
-            self._add_traffic(("u0", "u1", 0), max(start_m - behind_m, 0.0),
-                              float(rng.uniform(9.0, 13.0)), "u1", lane_change=False)
+        self.vehicle.enable_lane_change = delay_s <= 0
+        if self._street() == "one_way":
+            if rng.uniform() < self.config["left_lane_traffic_probability"]:
+                behind_m = float(rng.uniform(0.0, 40.0))
+                self._add_traffic(("u0", "u1", 0), max(start_m - behind_m, 0.0),
+                                  float(rng.uniform(9.0, 13.0)), "u1", lane_change=False)
+            return
+        self._add_oncoming(parked_s_m, delay_s)
 
+    def _add_oncoming(self, parked_s_m: float, delay_s: float) -> None:
+        """Oncoming cars; the first reaches the parked car ``oncoming_meet_s`` after the event."""
+        rng = self.np_random
+        oncoming = self.road.network.get_lane(("o0", "o1", 0))
+        meet_s = delay_s + float(rng.uniform(*self.config["oncoming_meet_s"]))
+        s_m = None
+        for probability in self.config["oncoming_probabilities"]:
+            speed_mps = float(rng.uniform(*self.config["oncoming_speed_mps"]))
+            if s_m is None:  # the parked car's station on the oncoming lane, minus the way
+                s_m = oncoming.length - parked_s_m - speed_mps * meet_s
+            else:
+                s_m -= float(rng.uniform(*self.config["oncoming_spacing_m"]))
+            if rng.uniform() < probability and 0.0 <= s_m < oncoming.length - 20.0:
+                self._add_traffic(("o0", "o1", 0), s_m, speed_mps, "o1", lane_change=False)
 
     def _after_tick(self) -> None:
         if self.road.time_s >= self.config["event_delay_s"] - 1e-9:

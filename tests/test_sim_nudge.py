@@ -1,0 +1,85 @@
+"""The paper's nudge: an undivided street, a parked car, oncoming traffic; the expert waits for
+a clear pass through the oncoming lane and returns to its own lane."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import chauffeurnet  # noqa: F401  (registers the envs)
+from chauffeurnet.sim.road import opposed_lanes
+from chauffeurnet.sim.snapshot import read_route
+
+NUDGE = "chauffeurnet/nudge-v0"
+
+
+def _oncoming(env) -> list:
+    return [v for v in env.unwrapped.road.vehicles if v.lane_index[:2] == ("o0", "o1")]
+
+
+def test_undivided_street_has_an_oncoming_lane_on_our_left_lane() -> None:
+    env = gym.make(NUDGE)
+    env.reset(seed=0)
+    network = env.unwrapped.road.network
+    assert opposed_lanes(network) == {("u0", "u1", 0), ("o0", "o1", 0)}
+    one_way = gym.make(NUDGE, config={"street": "one_way"})
+    one_way.reset(seed=0)
+    assert opposed_lanes(one_way.unwrapped.road.network) == frozenset()
+
+
+def test_unknown_street_is_named() -> None:
+    with pytest.raises(ValueError, match="'street'"):
+        gym.make(NUDGE, config={"street": "two_way"}).reset(seed=0)
+
+
+@pytest.mark.parametrize("seed", [0, 3, 5, 10])
+def test_expert_passes_without_meeting_oncoming_cars_in_their_lane(seed: int) -> None:
+    """Seeds 0, 3 and 5 have oncoming cars due while the ego reaches the parked car (it must
+    wait), seed 10 one that it can pass before; every pass ends back in the ego's lane."""
+    env = gym.make(NUDGE, config={"event_delay_s": 8.0})
+    env.reset(seed=seed)
+    ego = env.unwrapped.vehicle
+    oncoming = _oncoming(env)
+    in_oncoming_lane = []
+    info = {}
+    for _ in range(300):
+        _, _, terminated, truncated, info = env.step(None)
+        lateral_m = ego.lane.local_coordinates(ego.position)[1] if ego.lane_index[2] == 1 else -4
+        in_oncoming_lane.append(lateral_m < -2.0)
+        if lateral_m < -2.0:
+            for car in oncoming:
+                ahead_m = car.position[0] - ego.position[0]
+                assert not 0.0 < ahead_m < 20.0, (seed, env.unwrapped.time, ahead_m)
+        if terminated or truncated:
+            break
+    assert info["arrived"] and not info["crashed"], info
+    assert any(in_oncoming_lane) and not in_oncoming_lane[-1]
+    assert ego.lane_index == ("u0", "u1", 1)
+
+
+def test_expert_waits_behind_the_parked_car_for_an_oncoming_car() -> None:
+    env = gym.make(NUDGE, config={"event_delay_s": 8.0})
+    env.reset(seed=0)
+    ego = env.unwrapped.vehicle
+    (car,) = _oncoming(env)
+    pulled_out_at_x = None
+    for _ in range(300):
+        _, _, terminated, truncated, _ = env.step(None)
+        if pulled_out_at_x is None and ego.lane_index[2] == 0:
+            pulled_out_at_x = car.position[0] - ego.position[0]
+        if terminated or truncated:
+            break
+    assert pulled_out_at_x is not None and pulled_out_at_x < 0.0  # it had gone by
+
+
+def test_route_stays_on_our_road_in_the_overtaking_lane() -> None:
+    env = gym.make(NUDGE, config={"ego": "external"})
+    env.reset(seed=2)
+    ego = env.unwrapped.vehicle
+    overtaking = env.unwrapped.road.network.get_lane(("u0", "u1", 0))
+    ego.position = overtaking.position(100.0, 0.0)
+    env.step({"steering": 0.0, "acceleration": 0.0})
+    assert ego.lane_index == ("u0", "u1", 0)
+    route_m = read_route(env.unwrapped)
+    assert np.all(np.diff(route_m[:, 0]) > -1e-6)  # never turns back onto the oncoming lane
