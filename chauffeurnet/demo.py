@@ -21,6 +21,7 @@ from pathlib import Path
 
 from hydra import compose, initialize_config_dir
 
+from chauffeurnet.atomic import write_text_atomic
 from chauffeurnet.data.collection import collect, plan_jobs
 from chauffeurnet.evaluation.suite import evaluate, summary_markdown
 from chauffeurnet.render import render_episode_frames
@@ -97,7 +98,7 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
         lines.append("")
     lines.append(f"Wall time: {time.perf_counter() - start:.0f} s.")
     report = out_dir / "report.md"
-    report.write_text("\n".join(lines) + "\n")
+    write_text_atomic(report, "\n".join(lines) + "\n")
     return report
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from chauffeurnet.atomic import atomic_path
+from chauffeurnet.atomic import atomic_path, write_text_atomic
 from chauffeurnet.evaluation.metrics import episode_metrics, progress_m
 from chauffeurnet.evaluation.outcomes import labels_of, outcome
 from chauffeurnet.evaluation.planners import EXPERT, make_planner
@@ -179,5 +179,5 @@ def evaluate(
         _write_csv(out / "episodes.csv", rows)
     summary = summarise(rows)
     _write_csv(out / "summary.csv", summary)
-    (out / "summary.md").write_text(summary_markdown(summary, planner))
+    write_text_atomic(out / "summary.md", summary_markdown(summary, planner))
     return SuiteResult(rows, summary, out)

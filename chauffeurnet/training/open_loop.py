@@ -9,7 +9,6 @@ Writes PREFIX.json (per-waypoint figures) and PREFIX.png.
 from __future__ import annotations
 
 import argparse
-import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -20,6 +19,7 @@ import matplotlib.pyplot as plt  # after use("Agg"): no display here
 import torch
 from torch.utils.data import DataLoader
 
+from chauffeurnet.atomic import write_json_atomic
 from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, split_episodes
 from chauffeurnet.training.checkpoint import load_checkpoint
@@ -75,7 +75,7 @@ def main() -> None:
     metrics = open_loop_metrics(args.checkpoint, args.data)
     prefix = args.out or args.checkpoint.with_suffix("")
     prefix.parent.mkdir(parents=True, exist_ok=True)
-    Path(f"{prefix}.json").write_text(json.dumps(metrics, indent=1))
+    write_json_atomic(f"{prefix}.json", metrics)
     plot_per_waypoint(metrics, Path(f"{prefix}.png"), f"open loop: {args.checkpoint}")
     for split, m in metrics.items():
         print(f"{split:9s} ({m['samples']} samples): model {m['model_l2_m_mean']:.2f} m, "

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from chauffeurnet.atomic import write_text_atomic
 from chauffeurnet.training.plots import plot_training_curves
 from experiments.paper_ablation.figures import figure7_chart, figure8_plot
 from experiments.paper_ablation.layout import ModelSources
@@ -119,7 +120,7 @@ def build_report(out_dir: Path, models: Mapping[str, ModelSources],
     ours = {m: summaries(read_episodes(src.closed_loop_dirs)) for m, src in models.items()}
     entries = figure7_entries(ours)
     looked_in = {m: [Path(_shown(d)) for d in src.closed_loop_dirs] for m, src in models.items()}
-    (out_dir / "figure7.md").write_text(figure7_markdown(entries, looked_in))
+    write_text_atomic(out_dir / "figure7.md", figure7_markdown(entries, looked_in))
     _write_csv(out_dir / "figure7.csv", figure7_csv_rows(entries))
     figure7_chart(entries, out_dir / "figure7.png")
 
@@ -138,7 +139,7 @@ def build_report(out_dir: Path, models: Mapping[str, ModelSources],
     absent = [model_title(m) for m in MODELS if m not in open_loop]
     if open_loop:
         figure8_plot(open_loop, out_dir / "figure8.png")
-        (out_dir / "open_loop.md").write_text(open_loop_markdown(open_loop))
+        write_text_atomic(out_dir / "open_loop.md", open_loop_markdown(open_loop))
         lines += ["![Figure 8](figure8.png)", "", "Mean L2 over waypoints w0..w9:", "",
                   (out_dir / "open_loop.md").read_text(),
                   "The paper prints no numbers for Figure 8; it reports M0 best on clean "
@@ -151,7 +152,7 @@ def build_report(out_dir: Path, models: Mapping[str, ModelSources],
 
     planners = {name: summaries(read_episodes(dirs)) for name, dirs in references.items()}
     planners.update({model_title(m): s for m, s in ours.items()})
-    (out_dir / "suite.md").write_text(suite_markdown(planners))
+    write_text_atomic(out_dir / "suite.md", suite_markdown(planners))
     lines += ["", "## The whole scenario suite", "", (out_dir / "suite.md").read_text(),
               "Per planner, the folders read:", ""]
     folders = {**references, **{model_title(m): src.closed_loop_dirs
@@ -181,5 +182,5 @@ def build_report(out_dir: Path, models: Mapping[str, ModelSources],
     if study:
         lines += _record_section(study)
     report = out_dir / "report.md"
-    report.write_text("\n".join(lines) + "\n")
+    write_text_atomic(report, "\n".join(lines) + "\n")
     return report
