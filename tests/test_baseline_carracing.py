@@ -245,3 +245,25 @@ def test_key_noise_holds_random_keys_for_bounded_spells():
     np.testing.assert_array_equal(played, [again(COAST) for _ in range(2000)])
     with pytest.raises(ValueError, match="noise rate"):
         KeyNoise(1.0, 4, 0)
+
+
+def test_diagnosis_measures_curvature_duty_and_runs():
+    from chauffeurnet.baselines.carracing_diagnose import (
+        duty_toward,
+        run_lengths,
+        signed_curvature_inv_m,
+        steer_sign,
+    )
+
+    angle = np.linspace(0.0, 2 * np.pi, 200, endpoint=False)
+    circle_m = 50.0 * np.stack([np.cos(angle), np.sin(angle)], axis=1)  # counter-clockwise
+    np.testing.assert_allclose(signed_curvature_inv_m(circle_m), 1 / 50.0, rtol=1e-3)
+    np.testing.assert_allclose(signed_curvature_inv_m(circle_m[::-1]), -1 / 50.0, rtol=1e-3)
+    labels = np.array([LEFT, LEFT, ACCELERATE, RIGHT_BRAKE, LEFT_BRAKE, LEFT, LEFT, COAST])
+    np.testing.assert_array_equal(steer_sign(labels), [1, 1, 0, -1, 1, 1, 1, 0])
+    np.testing.assert_array_equal(run_lengths(steer_sign(labels) > 0), [2, 3])
+    # In a left bend only the left keys count toward it; the window is centred.
+    duty = duty_toward(np.array([LEFT] * 100), np.ones(100))
+    assert duty[50] == pytest.approx(1.0) and duty[0] < 1.0
+    assert duty_toward(np.array([RIGHT] * 100), np.ones(100)).max() == 0.0
+

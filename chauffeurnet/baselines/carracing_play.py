@@ -15,7 +15,7 @@ import numpy as np
 import torch
 
 from chauffeurnet.baselines.actions import ACCELERATE, CLASS_ACTIONS, LEFT, RIGHT, class_to_action
-from chauffeurnet.baselines.carracing_expert import TrackExpert
+from chauffeurnet.baselines.carracing_expert import ExpertParams, TrackExpert
 from chauffeurnet.baselines.network import BCNet
 from chauffeurnet.baselines.preprocess import preprocess_frames
 
@@ -52,9 +52,10 @@ def make_env(render_video: bool = False, max_steps: int | None = None) -> gym.En
     )
 
 
-def expert_driver() -> Driver:
-    """The scripted expert as a Driver (it re-reads the track when a new episode starts)."""
-    expert = TrackExpert()
+def expert_driver(params: ExpertParams | None = None) -> Driver:
+    """The scripted expert as a Driver (it re-reads the track when a new episode starts);
+    `params` None is the default expert."""
+    expert = TrackExpert(params)
     seen: dict[str, object] = {"track": None}
 
     def drive(env: gym.Env, frame: np.ndarray) -> int:
