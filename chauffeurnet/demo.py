@@ -23,7 +23,9 @@ from hydra import compose, initialize_config_dir
 
 from chauffeurnet.atomic import write_text_atomic
 from chauffeurnet.data.collection import collect, plan_jobs
+from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate, summary_markdown
+from chauffeurnet.planning.controller import ControllerConfig
 from chauffeurnet.render import render_episode_frames
 from chauffeurnet.scenario_names import SCENARIOS, file_stem
 from chauffeurnet.training.loop import run_training
@@ -32,10 +34,14 @@ from chauffeurnet.training.plots import plot_training_curves
 PAPER_SCENARIOS = ["nudge", "recovery", "slow-car"]
 REPO = Path(__file__).resolve().parents[1]
 # The model of experiments/results/training/README.md (model card there) and the curves of its
-# two training stages: M0, the best driver of the ablation (3,500 + 5,000 steps).
-RESULTS = REPO / "experiments/results/training"
-COMMITTED_CHECKPOINT = RESULTS / "ablation_m0_long_best.pt"
-COMMITTED_METRICS = [RESULTS / "ablation_m0_metrics.csv", RESULTS / "ablation_m0_long_metrics.csv"]
+# six training stages: M4, 19,000 steps, the last 6,000 on the undivided-street nudge.
+RESULTS = REPO / "experiments/results"
+COMMITTED_CHECKPOINT = RESULTS / "training/ablation_m4_undivided_19k_best.pt"
+COMMITTED_METRICS = [RESULTS / path for path in (
+    "training/ablation_m4_metrics.csv", "training/ablation_m4_long_metrics.csv",
+    "recovery_rejoin/m4_rejoin_metrics.csv", "recovery_rejoin/m4_rejoin_long_metrics.csv",
+    "nudge_undivided/m4_ft_metrics.csv", "nudge_undivided/m4_ft2_metrics.csv")]
+COMMITTED_LOOKAHEAD_S = 0.6  # this model's controller look-ahead (model card)
 DEMO_SEED = 2000
 TRAIN_SEED = 3000  # the demo's training episodes: apart from the suite's seeds and the demo's
 # the paper's three scenarios weigh most, as in the ablation's data (conf/collect.yaml's names)
@@ -58,7 +64,10 @@ def train_demo_model(out_dir: Path, steps: int, episodes: int, workers: int) -> 
 
 
 def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int,
-             train_steps: int = 0, train_episodes: int = 60) -> Path:
+             train_steps: int = 0, train_episodes: int = 60,
+             lookahead_s: float | None = None) -> Path:
+    """``lookahead_s``: the controller's look-ahead for the model (None: the committed
+    model's own when it is the one evaluated, else the controller's default)."""
     start = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
     data_dir = out_dir / "episodes"
@@ -77,11 +86,17 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
         curves = plot_training_curves(metrics_csv, out_dir / "training_curves.png",
                                       f"training curves of {checkpoint.name}")
     planners = ["expert", "constant-velocity"] + ([str(checkpoint)] if checkpoint else [])
+    if lookahead_s is None and checkpoint == COMMITTED_CHECKPOINT:
+        lookahead_s = COMMITTED_LOOKAHEAD_S
+    model_rollout = None if lookahead_s is None else RolloutConfig(
+        controller=ControllerConfig(lookahead_time_s=lookahead_s))
     tables = []
     for planner in planners:
         label = Path(planner).stem if planner == str(checkpoint) else planner
+        rollout = model_rollout if planner == str(checkpoint) else None
         result = evaluate(planner, PAPER_SCENARIOS, episodes, out_dir / "evaluate" / label,
-                          workers=workers, videos=1, compare_to_expert=planner != "expert")
+                          workers=workers, videos=1, compare_to_expert=planner != "expert",
+                          rollout=rollout)
         tables.append((label, result))
     lines = ["# chauffeurnet demo", "",
              f"{manifest['episodes_total']} expert episodes ({manifest['frames_total']} frames) "
@@ -91,6 +106,9 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
         lines += ["", f"## Training curves of `{checkpoint}`", "",
                   f"![training curves]({curves.relative_to(out_dir)})"]
     lines += ["", "## Closed loop on the paper's scenarios", ""]
+    if lookahead_s is not None:
+        lines += [f"The model's plans are tracked with a {lookahead_s} s controller look-ahead.",
+                  ""]
     for label, result in tables:
         lines += [summary_markdown(result.summary, label), ""]
         lines += [f"![{v.stem}]({v.relative_to(out_dir)})"
@@ -113,10 +131,14 @@ def main() -> None:
                         help="train M4 for this many steps first and evaluate it instead")
     parser.add_argument("--train-episodes", type=int, default=60,
                         help="expert episodes collected for that training")
+    parser.add_argument("--lookahead-s", type=float, default=None,
+                        help="the controller's look-ahead time for the model (default: "
+                             f"{COMMITTED_LOOKAHEAD_S} s for the committed model, else "
+                             "the controller's own default)")
     args = parser.parse_args()
     checkpoint = None if str(args.checkpoint) == "none" else args.checkpoint
     report = run_demo(args.out, checkpoint, args.episodes, args.workers, args.train_steps,
-                      args.train_episodes)
+                      args.train_episodes, args.lookahead_s)
     print(f"report: {report.resolve()}")
 
 
