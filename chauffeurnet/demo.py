@@ -92,11 +92,11 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
         controller=ControllerConfig(lookahead_time_s=lookahead_s))
     tables = []
     for planner in planners:
-        label = Path(planner).stem if planner == str(checkpoint) else planner
-        rollout = model_rollout if planner == str(checkpoint) else None
+        is_model = planner == str(checkpoint)
+        label = Path(planner).stem if is_model else planner
         result = evaluate(planner, PAPER_SCENARIOS, episodes, out_dir / "evaluate" / label,
                           workers=workers, videos=1, compare_to_expert=planner != "expert",
-                          rollout=rollout)
+                          rollout=model_rollout if is_model else None)
         tables.append((label, result))
     lines = ["# chauffeurnet demo", "",
              f"{manifest['episodes_total']} expert episodes ({manifest['frames_total']} frames) "

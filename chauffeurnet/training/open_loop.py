@@ -24,6 +24,7 @@ from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, split_episodes
 from chauffeurnet.training.checkpoint import load_checkpoint
 from chauffeurnet.training.loop import build_model, sample_config, validate
+from chauffeurnet.training.plots import save_figure
 from rasterizer.frame import RasterConfig
 
 
@@ -61,8 +62,7 @@ def plot_per_waypoint(metrics: dict[str, dict[str, float]], out_png: Path, title
     ax.set_title(title)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out_png, dpi=110)
-    plt.close(fig)
+    save_figure(fig, out_png, dpi=110)
 
 
 def main() -> None:
@@ -74,7 +74,6 @@ def main() -> None:
     torch.set_num_threads(1)
     metrics = open_loop_metrics(args.checkpoint, args.data)
     prefix = args.out or args.checkpoint.with_suffix("")
-    prefix.parent.mkdir(parents=True, exist_ok=True)
     write_json_atomic(f"{prefix}.json", metrics)
     plot_per_waypoint(metrics, Path(f"{prefix}.png"), f"open loop: {args.checkpoint}")
     for split, m in metrics.items():
