@@ -48,6 +48,7 @@ class EgoVehicle(TrafficVehicle):
     LANE_CHANGE_DELAY = 1.0  # [s]
     LIMIT_DECEL_MPS2 = 1.5
     STATIC_STANDOFF_M = 6.0  # extra gap behind a stationary obstacle, room to steer around it
+    STATIONARY_MPS = 0.5  # slower than this counts as a stationary obstacle
     MIN_STEER_SPEED_MPS = 2.0
     CREEP_SPEED_MPS = 3.0  # while pulling out around a stationary obstacle
     # Passing through an oncoming lane
@@ -107,18 +108,18 @@ class EgoVehicle(TrafficVehicle):
                      gap_m: float | None = None) -> float:
         """While steering out from behind a stationary obstacle, creep instead of waiting for
         it: stock IDM keeps the ego stopped behind it, so the lane change never happens."""
-        if (ego_vehicle is self and front_vehicle is not None and abs(front_vehicle.speed) < 0.5
+        if (ego_vehicle is self and self._stationary(front_vehicle)
                 and self.lane_index != self.target_lane_index):
             v_mps = max(self.speed, 0.0)
             centres_m = self.lane_distance_to(front_vehicle) if gap_m is None else gap_m
-            bumpers_m = centres_m - (self.LENGTH + front_vehicle.LENGTH) / 2
+            bumpers_m = self._bumper_gap_m(centres_m, front_vehicle)
             return min(self._free_acceleration(v_mps, self.CREEP_SPEED_MPS),
                        self._stop_acceleration(bumpers_m, v_mps), self._rules_acc_mps2)
         return super().acceleration(ego_vehicle, front_vehicle, rear_vehicle, gap_m)
 
     def desired_gap(self, ego_vehicle, front_vehicle=None, projected: bool = True) -> float:
         gap_m = super().desired_gap(ego_vehicle, front_vehicle, projected)
-        if ego_vehicle is self and front_vehicle is not None and abs(front_vehicle.speed) < 0.5:
+        if ego_vehicle is self and self._stationary(front_vehicle):
             gap_m += self.STATIC_STANDOFF_M
         return gap_m
 
@@ -132,7 +133,7 @@ class EgoVehicle(TrafficVehicle):
             self._return_from_oncoming_lane()
             return
         front, _ = self.road.neighbour_vehicles(self, self.lane_index)
-        blocked = front is not None and abs(front.speed) < 0.5 and self.lane_distance_to(front) < 40
+        blocked = self._stationary(front) and self.lane_distance_to(front) < 40
         if abs(self.speed) >= 1 or not blocked:
             super().change_lane_policy()
             return
@@ -186,17 +187,23 @@ class EgoVehicle(TrafficVehicle):
                 continue
             front, front_gap_m, rear, rear_gap_m = neighbours_with_gaps(self.road, self,
                                                                         lane_index)
-            if rear is not None and (rear_gap_m - (self.LENGTH + rear.LENGTH) / 2
+            if rear is not None and (self._bumper_gap_m(rear_gap_m, rear)
                                      < self.RETURN_CLEARANCE_M):
                 continue
-            if front is not None and abs(front.speed) < 0.5 and (
-                    front_gap_m < self.PASS_LOOKAHEAD_M):
-                room_m = front_gap_m - (self.LENGTH + front.LENGTH) / 2
+            if self._stationary(front) and front_gap_m < self.PASS_LOOKAHEAD_M:
+                room_m = self._bumper_gap_m(front_gap_m, front)
                 if room_m < self.ABORT_ROOM_M or self._oncoming_clear(
                         self.lane_index, front_gap_m + front.LENGTH / 2, margin_m=0.0):
                     continue  # still passing it
             self.target_lane_index = lane_index
             return
+
+    def _stationary(self, other) -> bool:
+        return other is not None and abs(other.speed) < self.STATIONARY_MPS
+
+    def _bumper_gap_m(self, centres_m: float, other) -> float:
+        """Bumper to bumper along the lane, from the centre-to-centre gap."""
+        return centres_m - (self.LENGTH + other.LENGTH) / 2
 
     def _lane_change_due(self) -> bool:
         if self.timer < self.LANE_CHANGE_DELAY:
