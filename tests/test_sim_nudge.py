@@ -40,14 +40,15 @@ def test_expert_passes_without_meeting_oncoming_cars_in_their_lane(seed: int) ->
     env = gym.make(NUDGE, config={"event_delay_s": 8.0})
     env.reset(seed=seed)
     ego = env.unwrapped.vehicle
+    own_lane = env.unwrapped.road.network.get_lane(("u0", "u1", 1))
     oncoming = _oncoming(env)
     in_oncoming_lane = []
     info = {}
     for _ in range(300):
         _, _, terminated, truncated, info = env.step(None)
-        lateral_m = ego.lane.local_coordinates(ego.position)[1] if ego.lane_index[2] == 1 else -4
-        in_oncoming_lane.append(lateral_m < -2.0)
-        if lateral_m < -2.0:
+        # more than half a lane left of our lane's centre: in the oncoming lane
+        in_oncoming_lane.append(own_lane.local_coordinates(ego.position)[1] < -2.0)
+        if in_oncoming_lane[-1]:
             for car in oncoming:
                 ahead_m = car.position[0] - ego.position[0]
                 assert not 0.0 < ahead_m < 20.0, (seed, env.unwrapped.time, ahead_m)
