@@ -248,17 +248,13 @@ def test_key_noise_holds_random_keys_for_bounded_spells():
 
 
 def test_diagnosis_measures_curvature_duty_and_runs():
-    from chauffeurnet.baselines.carracing_diagnose import (
-        duty_toward,
-        run_lengths,
-        signed_curvature_inv_m,
-        steer_sign,
-    )
+    from chauffeurnet.baselines.carracing_diagnose import duty_toward, run_lengths, steer_sign
+    from chauffeurnet.baselines.carracing_expert import signed_curvature_inv_m
 
     angle = np.linspace(0.0, 2 * np.pi, 200, endpoint=False)
     circle_m = 50.0 * np.stack([np.cos(angle), np.sin(angle)], axis=1)  # counter-clockwise
-    np.testing.assert_allclose(signed_curvature_inv_m(circle_m), 1 / 50.0, rtol=1e-3)
-    np.testing.assert_allclose(signed_curvature_inv_m(circle_m[::-1]), -1 / 50.0, rtol=1e-3)
+    np.testing.assert_allclose(signed_curvature_inv_m(circle_m, 5), 1 / 50.0, rtol=1e-3)
+    np.testing.assert_allclose(signed_curvature_inv_m(circle_m[::-1], 5), -1 / 50.0, rtol=1e-3)
     labels = np.array([LEFT, LEFT, ACCELERATE, RIGHT_BRAKE, LEFT_BRAKE, LEFT, LEFT, COAST])
     np.testing.assert_array_equal(steer_sign(labels), [1, 1, 0, -1, 1, 1, 1, 0])
     np.testing.assert_array_equal(run_lengths(steer_sign(labels) > 0), [2, 3])

@@ -28,7 +28,7 @@ from chauffeurnet.baselines.actions import (
     RIGHT_BRAKE,
     class_to_action,
 )
-from chauffeurnet.baselines.carracing_expert import ExpertParams
+from chauffeurnet.baselines.carracing_expert import ExpertParams, signed_curvature_inv_m
 from chauffeurnet.baselines.carracing_play import Driver, clone_driver, expert_driver, make_env
 from chauffeurnet.baselines.network import BCNet
 from chauffeurnet.baselines.preprocess import preprocess_frames
@@ -36,6 +36,7 @@ from chauffeurnet.baselines.trainer import load_checkpoint
 
 ROAD_HALF_WIDTH_M = 40 / 6.0  # CarRacing's TRACK_WIDTH (half the road's width)
 DUTY_WINDOW_STEPS = 25  # centred window for a steering duty cycle (0.5 s)
+DIAGNOSIS_CURVATURE_WINDOW = 5  # tiles averaged for the bends' curvature
 BEND_CURVATURE_INV_M = 0.01  # a tile is "in a bend" above this |curvature| (radius < 100 m)
 
 
@@ -50,17 +51,6 @@ class StepLog:
     frames: np.ndarray  # [T, 96, 96, 3] frames the driver acted on
     reward: float
     tiles_visited: int
-
-
-def signed_curvature_inv_m(xy_m: np.ndarray, window: int = 5) -> np.ndarray:
-    """Curvature [N] 1/m of a closed centre line [N, 2], + is a left (CCW) bend."""
-    seg = np.roll(xy_m, -1, axis=0) - xy_m
-    step_m = float(np.linalg.norm(seg, axis=1).mean())
-    heading = np.arctan2(seg[:, 1], seg[:, 0])
-    turn = (np.roll(heading, -1) - heading + np.pi) % (2 * np.pi) - np.pi
-    padded = np.concatenate([turn[-window:], turn, turn[:window]])
-    smooth = np.convolve(padded, np.ones(window) / window, mode="same")[window:-window]
-    return smooth / step_m
 
 
 def _locate(xy_m: np.ndarray, pos_m: np.ndarray) -> tuple[int, float]:
@@ -201,7 +191,8 @@ def track_curvature(seed: int) -> np.ndarray:
     """Signed curvature [N] 1/m of the track of a seed."""
     env = make_env()
     env.reset(seed=seed)
-    curvature = signed_curvature_inv_m(np.asarray(env.unwrapped.track)[:, 2:4])
+    curvature = signed_curvature_inv_m(np.asarray(env.unwrapped.track)[:, 2:4],
+                                       DIAGNOSIS_CURVATURE_WINDOW)
     env.close()
     return curvature
 

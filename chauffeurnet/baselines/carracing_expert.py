@@ -53,6 +53,18 @@ def _wrap(angle_rad: np.ndarray | float) -> np.ndarray | float:
     return (np.asarray(angle_rad) + np.pi) % (2 * np.pi) - np.pi
 
 
+def signed_curvature_inv_m(xy_m: np.ndarray, window: int) -> np.ndarray:
+    """Curvature [N] 1/m of a closed centre line [N, 2], averaged over ``window`` tiles;
+    + is a left (counter-clockwise) bend."""
+    seg = np.roll(xy_m, -1, axis=0) - xy_m  # [N, 2]
+    step_m = float(np.linalg.norm(seg, axis=1).mean())
+    heading = np.arctan2(seg[:, 1], seg[:, 0])  # [N] driving direction of each segment
+    turn = _wrap(np.roll(heading, -1) - heading)  # [N] rad per segment
+    padded = np.concatenate([turn[-window:], turn, turn[:window]])  # the loop is closed
+    smooth = np.convolve(padded, np.ones(window) / window, mode="same")[window:-window]
+    return smooth / step_m
+
+
 class TrackExpert:
     """Chooses a class label for each step of one CarRacing episode (call reset per track)."""
 
@@ -71,13 +83,8 @@ class TrackExpert:
         self._xy_m = t[:, 2:4]
         seg = np.roll(self._xy_m, -1, axis=0) - self._xy_m  # [N, 2]
         self._step_m = float(np.linalg.norm(seg, axis=1).mean())
-        heading = np.arctan2(seg[:, 1], seg[:, 0])  # [N] driving direction of each segment
-        turn = _wrap(np.roll(heading, -1) - heading)  # [N] rad per segment
-        w = self.params.curvature_window
-        kernel = np.ones(w) / w
-        padded = np.concatenate([turn[-w:], turn, turn[:w]])  # the loop is closed
-        smooth = np.convolve(padded, kernel, mode="same")[w:-w]
-        self._curvature_inv_m = np.abs(smooth) / self._step_m  # [N] 1/m
+        self._curvature_inv_m = np.abs(  # [N] 1/m, either way
+            signed_curvature_inv_m(self._xy_m, self.params.curvature_window))
         self._index = 0
 
     def _nearest(self, pos_m: np.ndarray) -> int:
