@@ -74,6 +74,28 @@ def test_expert_waits_behind_the_parked_car_for_an_oncoming_car() -> None:
     assert pulled_out_at_x is not None and pulled_out_at_x < 0.0  # it had gone by
 
 
+@pytest.mark.parametrize("seed", [0, 3])
+def test_expert_pulls_out_soon_after_the_oncoming_cars_have_gone_by(seed: int) -> None:
+    """Once every oncoming car is behind it the pass is the expert's to take: a car that has
+    gone by must not hold it back like a follower in its lane (what the planner is shown
+    is an empty street, so a long wait there is not something it could learn)."""
+    env = gym.make(NUDGE)
+    env.reset(seed=seed)
+    ego = env.unwrapped.vehicle
+    oncoming = _oncoming(env)
+    clear_since_s = pulled_out_s = None
+    for _ in range(300):
+        env.step(None)
+        now_s = env.unwrapped.time
+        if clear_since_s is None and all(car.position[0] < ego.position[0] for car in oncoming):
+            clear_since_s = now_s
+        if ego.target_lane_index[2] == 0:  # the lane change has begun
+            pulled_out_s = now_s
+            break
+    assert clear_since_s is not None and pulled_out_s is not None
+    assert pulled_out_s - clear_since_s < 2.0, (clear_since_s, pulled_out_s)
+
+
 def test_route_stays_on_our_road_in_the_overtaking_lane() -> None:
     env = gym.make(NUDGE, config={"ego": "external"})
     env.reset(seed=2)

@@ -52,6 +52,7 @@ class EgoVehicle(TrafficVehicle):
     MIN_STEER_SPEED_MPS = 2.0
     CREEP_SPEED_MPS = 3.0  # while pulling out around a stationary obstacle
     # Passing through an oncoming lane
+    PULL_OUT_GAP_M = 30.0  # bumper to bumper: pull out around a stationary obstacle this close
     PASS_LOOKAHEAD_M = 100.0  # a stationary obstacle this close ahead is still being passed
     PASS_BEYOND_M = 15.0  # a pass ends this far past the obstacle's front (back in lane)
     PASS_ACC_MPS2 = 1.0  # the pass's average acceleration, for its duration
@@ -146,13 +147,18 @@ class EgoVehicle(TrafficVehicle):
                 return
 
     def mobil(self, lane_index: LaneIndex) -> bool:
-        """Stock MOBIL; into an oncoming lane only when the pass can be completed."""
-        if lane_index in opposed_lanes(self.road.network):
-            front, gap_m, _, _ = neighbours_with_gaps(self.road, self, self.lane_index)
-            obstacle_end_m = 0.0 if front is None else gap_m + front.LENGTH / 2
-            if not self._oncoming_clear(lane_index, obstacle_end_m, self.ONCOMING_MARGIN_M):
-                return False
-        return super().mobil(lane_index)
+        """Stock MOBIL, except into an oncoming lane: there only around a stationary obstacle
+        ``PULL_OUT_GAP_M`` ahead, and only when the pass can be completed. Stock MOBIL would
+        take an oncoming car for a leader or a follower: the one we just let by would hold
+        us back like a car closing in from behind."""
+        if lane_index not in opposed_lanes(self.road.network):
+            return super().mobil(lane_index)
+        front, gap_m, _, _ = neighbours_with_gaps(self.road, self, self.lane_index)
+        if not (self._stationary(front)
+                and self._bumper_gap_m(gap_m, front) < self.PULL_OUT_GAP_M):
+            return False
+        return self._oncoming_clear(lane_index, gap_m + front.LENGTH / 2,
+                                    self.ONCOMING_MARGIN_M)
 
     def _oncoming_clear(self, lane_index: LaneIndex, obstacle_end_m: float,
                         margin_m: float) -> bool:
