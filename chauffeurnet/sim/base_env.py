@@ -58,7 +58,7 @@ class ChauffeurEnv(AbstractEnv):
                 "ego": "expert",
                 "screen_width": 600,
                 "screen_height": 600,
-                "scaling": 4.0,
+                "scaling": 8.0,  # [px/m]: 75 m across, about the raster's 80 m
                 "centering_position": [0.4, 0.5],
                 "neighbour_vehicles_connected_lanes": True,
             }
