@@ -202,8 +202,9 @@ def expert_bend_stats(params: ExpertParams, seeds: list[int]) -> dict:
     rewards, duties, ambiguous, runs, steer_share = [], [], [], [], []
     for seed in seeds:
         log = drive_logged(expert_driver(params), seed)
-        side = np.sign(track_curvature(seed)[log.tile])
-        bend = np.abs(track_curvature(seed)[log.tile]) > BEND_CURVATURE_INV_M
+        curvature = track_curvature(seed)[log.tile]  # [T] at the tile of each step
+        side = np.sign(curvature)
+        bend = np.abs(curvature) > BEND_CURVATURE_INV_M
         toward = steer_sign(log.label) * side > 0
         duty = duty_toward(log.label, side)
         rewards.append(log.reward)
