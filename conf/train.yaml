@@ -20,6 +20,8 @@ out_dir: runs/${experiment_name}
 resume: false         # continue from out_dir/last.pt
 stop_at_step: null    # stop early at this step (state saved); resume=true continues
 init_from: null       # a checkpoint whose model weights start this run (fine-tuning)
+ema_decay: null       # e.g. 0.998: validate, plan and save the weights' moving average
+snapshot_every: null  # also keep snapshots/step_N.pt (weights only) every N steps (a multiple of val_every)
 threads: 0            # torch intra-op threads; 0 = torch's default
 precision: fp32       # fp32 | bf16 (autocast of the forward pass; losses stay fp32)
 progress: true

@@ -8,6 +8,7 @@ import torch
 from hydra import compose, initialize_config_dir
 
 from chauffeurnet.training.checkpoint import load_checkpoint
+from chauffeurnet.training.ema import WeightAverage
 from chauffeurnet.training.loop import NonFiniteLossError, run_training
 from tests.helpers import driving_episode
 
@@ -68,6 +69,40 @@ def test_resume_reproduces_an_uninterrupted_run(episodes, tmp_path):
     b = load_checkpoint(tmp_path / "b" / "last.pt")["model"]
     for name in a:
         torch.testing.assert_close(a[name], b[name], rtol=0, atol=0, msg=name)
+
+
+def test_weight_average_moves_by_one_minus_decay_and_copies_counters():
+    model = torch.nn.Sequential(torch.nn.Linear(2, 1), torch.nn.BatchNorm1d(1))
+    average = WeightAverage(model, decay=0.75)
+    before = average.model[0].weight.clone()
+    with torch.no_grad():
+        model[0].weight.add_(4.0)
+    model[1].num_batches_tracked.fill_(7)
+    average.update(model)
+    torch.testing.assert_close(average.model[0].weight, before + 1.0)  # 0.25 of the step
+    assert int(average.model[1].num_batches_tracked) == 7
+    with pytest.raises(ValueError, match=r"ema_decay=1\.0"):
+        WeightAverage(model, decay=1.0)
+
+
+def test_weight_average_is_saved_resumed_and_snapshotted(episodes, tmp_path):
+    options = ("experiment=m2", "ema_decay=0.5", "snapshot_every=3")
+    run_training(tiny_cfg(episodes, tmp_path / "a", *options))
+    run_training(tiny_cfg(episodes, tmp_path / "b", *options, "stop_at_step=3"))
+    run_training(tiny_cfg(episodes, tmp_path / "b", *options, "resume=true"))
+    a, b = (load_checkpoint(tmp_path / run / "last.pt") for run in ("a", "b"))
+    for field in ("model", "train_model"):
+        for name in a[field]:
+            torch.testing.assert_close(a[field][name], b[field][name], rtol=0, atol=0,
+                                       msg=f"{field}.{name}")
+    weights = [k for k, v in a["model"].items() if v.is_floating_point() and "running" not in k]
+    assert any(not torch.equal(a["model"][k], a["train_model"][k]) for k in weights)  # it lags
+    snapshots = sorted(p.name for p in (tmp_path / "a" / "snapshots").iterdir())
+    assert snapshots == ["step_000003.pt", "step_000006.pt"]
+    last_snapshot = load_checkpoint(tmp_path / "a" / "snapshots" / "step_000006.pt")
+    assert "optimizer" not in last_snapshot
+    for key, value in a["model"].items():
+        torch.testing.assert_close(last_snapshot["model"][key], value, rtol=0, atol=0)
 
 
 def test_nonfinite_loss_stops_with_saved_state(episodes, tmp_path):

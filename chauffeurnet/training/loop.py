@@ -35,6 +35,7 @@ from chauffeurnet.training.checkpoint import (
     set_rng_state,
 )
 from chauffeurnet.training.distributed import Runtime, init_runtime, shutdown
+from chauffeurnet.training.ema import WeightAverage
 from chauffeurnet.training.metrics import constant_velocity_px, waypoint_l2_px
 from chauffeurnet.training.precision import as_float, autocast
 from chauffeurnet.training.sampler import StepBatchSampler
@@ -228,17 +229,25 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
             load_checkpoint(cfg.init_from, device)["model"], strict=False)
         if missing:
             raise ValueError(f"init_from={cfg.init_from!r} lacks weights {missing[:5]}")
+    resumed: dict[str, Any] = {}
     if cfg.resume and last_path.exists():
-        state = load_checkpoint(last_path, device)
-        model.load_state_dict(state["model"])
-        optimizer.load_state_dict(state["optimizer"])
-        scheduler.load_state_dict(state["scheduler"])
-        set_rng_state(state["rng"])
-        start_step, best = int(state["step"]), float(state["best_metric"])
+        resumed = load_checkpoint(last_path, device)
+        # with a weight average, "model" is the average and "train_model" the raw weights
+        model.load_state_dict(resumed.get("train_model", resumed["model"]))
+        optimizer.load_state_dict(resumed["optimizer"])
+        scheduler.load_state_dict(resumed["scheduler"])
+        set_rng_state(resumed["rng"])
+        start_step, best = int(resumed["step"]), float(resumed["best_metric"])
+    ema = WeightAverage(model, float(cfg.ema_decay)) if cfg.ema_decay is not None else None
+    if ema is not None and "train_model" in resumed:
+        ema.model.load_state_dict(resumed["model"])
+    planning_model = model if ema is None else ema.model  # validated and saved as "model"
 
     def checkpoint_state(step: int) -> dict[str, Any]:
+        raw = {} if ema is None else {"train_model": model.state_dict()}
         return {
-            "model": model.state_dict(),
+            "model": planning_model.state_dict(),
+            **raw,
             "optimizer": optimizer.state_dict(),
             "scheduler": scheduler.state_dict(),
             "step": step,
@@ -298,6 +307,8 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         grad_norm = torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.optim.grad_clip_norm)
         optimizer.step()
         scheduler.step()
+        if ema is not None:
+            ema.update(model)
         window_samples += batch["inputs"].shape[0] * runtime.world_size
         done = step + 1
         bar.update(1)
@@ -315,7 +326,7 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         if done % cfg.val_every == 0 or done in (cfg.steps, stop_at):
             if runtime.is_main:
                 metrics = {f"{name}/{k}": v for name, vl in val_loaders.items()
-                           for k, v in validate(model, vl, raster, device,
+                           for k, v in validate(planning_model, vl, raster, device,
                                                 cfg.val_batches).items()}
                 log.log(done, metrics)
                 score = metrics["val_clean/model_l2_px_mean"]
@@ -324,6 +335,11 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
                     best = score
                     save_checkpoint(best_path, checkpoint_state(done))
                 save_checkpoint(last_path, checkpoint_state(done))
+                if cfg.snapshot_every and done % int(cfg.snapshot_every) == 0:
+                    # weights only, for picking a checkpoint in closed loop afterwards
+                    save_checkpoint(out_dir / "snapshots" / f"step_{done:06d}.pt",
+                                    {"model": planning_model.state_dict(), "step": done,
+                                     "config": config, "raster": raster.__dict__})
             tick = time.perf_counter()
     bar.close()
     log.close()
