@@ -1,0 +1,90 @@
+"""Pick a run's checkpoint in closed loop, on tuning seeds disjoint from the evaluation seeds.
+
+    python experiments/pick_checkpoint.py outputs/run/snapshots/*.pt outputs/run/best.pt \
+        [--scenarios nudge recovery] [--episodes 20] [--seed-offset 100] \
+        [--lookahead-s 0.6] [--out outputs/run/pick]
+
+The open-loop validation error that chooses ``best.pt`` does not rank checkpoints by how they
+drive: neighbouring checkpoints of one run differed by up to 30 points of nudge passes. Each
+checkpoint is evaluated on seeds seed_offset .. seed_offset + episodes - 1 of each scenario
+(100..119 by default; the paper's variations are 0..19, so the pick does not fit the test),
+into ``OUT/<checkpoint stem>/`` (an evaluation already there is read, not rerun, so a killed
+pick resumes). The pick: highest mean success rate over the scenarios, then the highest
+lowest rate, then the later checkpoint. ``OUT/pick.csv`` lists every checkpoint.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+from pathlib import Path
+
+from chauffeurnet.atomic import write_text_atomic
+from chauffeurnet.evaluation.outcomes import SUCCESS
+from chauffeurnet.evaluation.rollout import RolloutConfig
+from chauffeurnet.evaluation.suite import evaluate
+from chauffeurnet.planning.controller import ControllerConfig
+from chauffeurnet.training.checkpoint import load_checkpoint
+
+
+def success_rates(summary_csv: Path, scenarios: list[str]) -> dict[str, float]:
+    """Percent of episodes with each scenario's success label, from a suite summary.csv."""
+    with summary_csv.open() as f:
+        rows = {row["scenario"]: row for row in csv.DictReader(f)}
+    missing = [s for s in scenarios if s not in rows]
+    if missing:
+        raise ValueError(f"{summary_csv} has no rows for scenario(s) {missing}")
+    return {s: float(rows[s][f"{SUCCESS.get(s, 'pass')}_pct"]) for s in scenarios}
+
+
+def pick_key(row: dict) -> tuple[float, float, int]:
+    rates = [row[s] for s in row["scenarios"]]
+    return (sum(rates) / len(rates), min(rates), row["step"])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoints", nargs="+", type=Path)
+    parser.add_argument("--scenarios", nargs="+", default=["nudge", "recovery"])
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed-offset", type=int, default=100)
+    parser.add_argument("--lookahead-s", type=float, default=ControllerConfig.lookahead_time_s,
+                        help="the controller's look-ahead time")
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--out", type=Path, default=None,
+                        help="default: pick/ beside the first checkpoint's run folder")
+    args = parser.parse_args()
+    if args.seed_offset < args.episodes:
+        parser.error(f"--seed-offset {args.seed_offset} overlaps the evaluation seeds "
+                     f"0..{args.episodes - 1}: tune on other seeds")
+    out = args.out or args.checkpoints[0].parent / "pick"
+    rollout = RolloutConfig(controller=ControllerConfig(lookahead_time_s=args.lookahead_s))
+    rows = []
+    for checkpoint in args.checkpoints:
+        step = int(load_checkpoint(checkpoint)["step"])  # also names a bad file early
+        folder = out / f"{checkpoint.parent.name}_{checkpoint.stem}"
+        summary = folder / "summary.csv"
+        if not summary.exists():
+            evaluate(str(checkpoint.resolve()), args.scenarios, args.episodes, folder,
+                     args.seed_offset, args.workers, videos=0, compare_to_expert=False,
+                     rollout=rollout, progress=False)
+        rates = success_rates(summary, args.scenarios)
+        rows.append({"checkpoint": str(checkpoint), "step": step, **rates,
+                     "scenarios": args.scenarios})
+        print(f"{checkpoint} (step {step}): "
+              + ", ".join(f"{s} {r:.0f} %" for s, r in rates.items()), flush=True)
+    best = max(rows, key=pick_key)
+    table = io.StringIO()
+    writer = csv.DictWriter(table, ["checkpoint", "step", *args.scenarios, "picked"])
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({**{k: row[k] for k in ("checkpoint", "step", *args.scenarios)},
+                         "picked": row is best})
+    write_text_atomic(out / "pick.csv", table.getvalue())
+    print(f"picked {best['checkpoint']} (seeds {args.seed_offset}.."
+          f"{args.seed_offset + args.episodes - 1}); table in {out / 'pick.csv'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,58 @@
+"""experiments/pick_checkpoint.py: the ranking rule and a pick resumed from evaluations on disk."""
+
+from __future__ import annotations
+
+import csv
+import sys
+
+import pytest
+
+from chauffeurnet.training.checkpoint import save_checkpoint
+from experiments import pick_checkpoint
+
+COLUMNS = ["scenario", "episodes", "pass_pct", "collide_pct", "stuck_pct", "recover_pct"]
+
+
+def write_summary(folder, nudge_pass: float, recover: float) -> None:
+    folder.mkdir(parents=True)
+    with (folder / "summary.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, COLUMNS)
+        writer.writeheader()
+        writer.writerow({"scenario": "nudge", "episodes": 20, "pass_pct": nudge_pass,
+                         "collide_pct": 100 - nudge_pass, "stuck_pct": 0})
+        writer.writerow({"scenario": "recovery", "episodes": 20, "recover_pct": recover,
+                         "stuck_pct": 100 - recover})
+
+
+def test_success_rates_read_each_scenarios_own_label(tmp_path):
+    write_summary(tmp_path / "a", 85.0, 90.0)
+    rates = pick_checkpoint.success_rates(tmp_path / "a" / "summary.csv", ["nudge", "recovery"])
+    assert rates == {"nudge": 85.0, "recovery": 90.0}
+    with pytest.raises(ValueError, match="slow-car"):
+        pick_checkpoint.success_rates(tmp_path / "a" / "summary.csv", ["nudge", "slow-car"])
+
+
+def test_pick_prefers_the_mean_then_the_weakest_scenario_then_the_later_step(
+        tmp_path, monkeypatch, capsys):
+    # (nudge, recovery) per step: 500 and 1000 tie on the mean, 1000 has the better minimum;
+    # 1500 ties 1000 on both and is later, so it is the pick; 2000 has a lower mean.
+    rates = {500: (100.0, 70.0), 1000: (90.0, 80.0), 1500: (80.0, 90.0), 2000: (95.0, 60.0)}
+    checkpoints = []
+    for step, (nudge, recover) in rates.items():
+        path = tmp_path / "run" / "snapshots" / f"step_{step:06d}.pt"
+        save_checkpoint(path, {"model": {}, "config": {}, "step": step})
+        write_summary(tmp_path / "pick" / f"snapshots_step_{step:06d}", nudge, recover)
+        checkpoints.append(str(path))
+    monkeypatch.setattr(pick_checkpoint, "evaluate", lambda *a, **k: pytest.fail("reran"))
+    monkeypatch.setattr(sys, "argv", ["pick", *checkpoints, "--out", str(tmp_path / "pick")])
+    pick_checkpoint.main()
+    assert "picked " + checkpoints[2] in capsys.readouterr().out
+    with (tmp_path / "pick" / "pick.csv").open() as f:
+        picked = [row["step"] for row in csv.DictReader(f) if row["picked"] == "True"]
+    assert picked == ["1500"]
+
+
+def test_tuning_seeds_must_not_overlap_the_evaluation_seeds(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, "argv", ["pick", str(tmp_path / "x.pt"), "--seed-offset", "10"])
+    with pytest.raises(SystemExit):
+        pick_checkpoint.main()
