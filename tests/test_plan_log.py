@@ -1,0 +1,20 @@
+"""experiments/plan_log.py: one row per logged replan, in time order, with the plan's figures."""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+from experiments.plan_log import HEADER, plan_log
+
+
+def test_plan_log_rows_follow_the_replans_of_a_constant_velocity_drive():
+    text = plan_log("constant-velocity", "slow-car", seed=0, lookahead_s=0.4, every=5)
+    lines = text.splitlines()
+    assert lines[0].startswith("# constant-velocity on slow-car seed 0: ")
+    assert lines[1] == HEADER
+    rows = [[float(v) for v in line.split()] for line in lines[2:]]
+    assert len(rows) >= 3 and all(len(row) == len(HEADER.split()) for row in rows)
+    times = [row[0] for row in rows]
+    assert times[0] == 0.0 and all(b - a == 1.0 for a, b in pairwise(times))  # 5 x 0.2 s
+    speed, first_speed, last_speed = rows[0][1], rows[0][-2], rows[0][-1]
+    assert first_speed == last_speed == speed  # a constant-velocity plan keeps today's speed
