@@ -3,12 +3,12 @@
     python experiments/plan_log.py CHECKPOINT --scenario nudge --seed 102 [--lookahead-s 0.6]
         [--every 5] [--out log.txt]
 
-One row per ``--every``-th replan after takeover: the ego's speed, its heading change since
-takeover, its lane offset and heading error (the outcome rules' lane fit), and the plan in the
-agent frame at that moment: the path length through the waypoints, the last waypoint (how far
-the plan reaches), the first waypoint, the last planned heading and the first and last planned
-speeds. It shows what the outcome label does not: a plan that creeps, zigzags around the
-car's own position, or turns less than the road.
+One row per ``--every``-th replan after takeover: the ego's speed; its lane's speed limit, its
+heading change since takeover, its lane offset and heading error (the outcome rules' lane fit);
+and the plan in the agent frame at that moment: the path length through the waypoints, the
+last waypoint (how far the plan reaches), the first waypoint, the last planned heading and the
+first and last planned speeds. It shows what the outcome label does not: a plan that creeps,
+zigzags around the car's own position, or turns less than the road.
 """
 
 from __future__ import annotations
@@ -25,8 +25,9 @@ from chauffeurnet.evaluation.planners import make_planner
 from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
 from chauffeurnet.planning.controller import ControllerConfig
 
-HEADER = ("t_s speed_mps heading_change_deg lane_offset_m heading_error_deg path_length_m "
-          "end_x_m end_y_m first_x_m first_y_m end_heading_deg first_speed_mps last_speed_mps")
+HEADER = ("t_s speed_mps lane_limit_mps heading_change_deg lane_offset_m heading_error_deg "
+          "path_length_m end_x_m end_y_m first_x_m first_y_m end_heading_deg first_speed_mps "
+          "last_speed_mps")
 
 
 def plan_log(checkpoint: str, scenario: str, seed: int, lookahead_s: float, every: int) -> str:
@@ -43,7 +44,8 @@ def plan_log(checkpoint: str, scenario: str, seed: int, lookahead_s: float, ever
         path = np.concatenate([np.zeros((1, 2)), plan.waypoints_m])
         length_m = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         heading_change = (ego[2] - trace.ego[0, 2] + np.pi) % (2 * np.pi) - np.pi
-        values = [trace.times_s[k] - trace.times_s[0], ego[3], np.degrees(heading_change),
+        values = [trace.times_s[k] - trace.times_s[0], ego[3], fit.speed_limit_mps[k],
+                  np.degrees(heading_change),
                   fit.lateral_m[k], np.degrees(fit.heading_error_rad[k]), length_m,
                   *plan.waypoints_m[-1],
                   *plan.waypoints_m[0], np.degrees(plan.headings_rad[-1]), plan.speeds_mps[0],
