@@ -7,10 +7,12 @@
 The open-loop validation error that chooses ``best.pt`` does not rank checkpoints by how they
 drive: neighbouring checkpoints of one run differed by up to 30 points of nudge passes. Each
 checkpoint is evaluated on seeds seed_offset .. seed_offset + episodes - 1 of each scenario
-(100..119 by default; the paper's variations are 0..19, so the pick does not fit the test),
-into ``OUT/<checkpoint stem>/`` (an evaluation already there is read, not rerun, so a killed
-pick resumes). The pick: highest mean success rate over the scenarios, then the highest
-lowest rate, then the later checkpoint. ``OUT/pick.csv`` lists every checkpoint.
+(100..119 by default), never on the evaluation seeds 0 .. evaluation_episodes - 1 (0..59: the
+paper's 0..19 and the 40 more this project reports), so the pick does not fit the test. Each
+evaluation goes to ``OUT/<run>_<checkpoint stem>/`` with the settings it ran under; one already
+there under the same settings is read, not rerun, so a killed pick resumes. The pick: highest
+mean success rate over the scenarios, then the highest lowest rate, then the later checkpoint.
+``OUT/pick.csv`` lists every checkpoint.
 """
 
 from __future__ import annotations
@@ -18,9 +20,11 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import json
 from pathlib import Path
+from typing import Any
 
-from chauffeurnet.atomic import write_text_atomic
+from chauffeurnet.atomic import write_json_atomic, write_text_atomic
 from chauffeurnet.evaluation.outcomes import SUCCESS
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate
@@ -38,9 +42,15 @@ def success_rates(summary_csv: Path, scenarios: list[str]) -> dict[str, float]:
     return {s: float(rows[s][f"{SUCCESS.get(s, 'pass')}_pct"]) for s in scenarios}
 
 
-def pick_key(row: dict) -> tuple[float, float, int]:
-    rates = [row[s] for s in row["scenarios"]]
+def pick_key(row: dict[str, Any], scenarios: list[str]) -> tuple[float, float, int]:
+    rates = [row[s] for s in scenarios]
     return (sum(rates) / len(rates), min(rates), row["step"])
+
+
+def run_name(checkpoint: Path) -> str:
+    """The run folder's name: the parent of ``snapshots/``, else the checkpoint's folder."""
+    folder = checkpoint.resolve().parent
+    return folder.parent.name if folder.name == "snapshots" else folder.name
 
 
 def main() -> None:
@@ -51,30 +61,38 @@ def main() -> None:
     parser.add_argument("--seed-offset", type=int, default=100)
     parser.add_argument("--lookahead-s", type=float, default=ControllerConfig.lookahead_time_s,
                         help="the controller's look-ahead time")
+    parser.add_argument("--evaluation-episodes", type=int, default=60,
+                        help="the evaluation seeds 0..N-1, which tuning must not touch")
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--out", type=Path, default=None,
-                        help="default: pick/ beside the first checkpoint's run folder")
+                        help="default: pick/ inside the first checkpoint's folder")
     args = parser.parse_args()
-    if args.seed_offset < args.episodes:
+    if args.seed_offset < args.evaluation_episodes:
         parser.error(f"--seed-offset {args.seed_offset} overlaps the evaluation seeds "
-                     f"0..{args.episodes - 1}: tune on other seeds")
+                     f"0..{args.evaluation_episodes - 1}: tune on other seeds")
     out = args.out or args.checkpoints[0].parent / "pick"
+    settings = {"scenarios": args.scenarios, "episodes": args.episodes,
+                "seed_offset": args.seed_offset, "lookahead_time_s": args.lookahead_s}
     rollout = RolloutConfig(controller=ControllerConfig(lookahead_time_s=args.lookahead_s))
     rows = []
     for checkpoint in args.checkpoints:
         step = int(load_checkpoint(checkpoint)["step"])  # also names a bad file early
-        folder = out / f"{checkpoint.parent.name}_{checkpoint.stem}"
-        summary = folder / "summary.csv"
-        if not summary.exists():
+        folder = out / f"{run_name(checkpoint)}_{checkpoint.stem}"
+        summary, ran_with = folder / "summary.csv", folder / "pick_settings.json"
+        if summary.exists() and ran_with.exists():
+            if json.loads(ran_with.read_text()) != settings:
+                raise ValueError(f"{folder} was evaluated under other settings "
+                                 f"({ran_with.read_text().strip()}): choose another --out")
+        else:
             evaluate(str(checkpoint.resolve()), args.scenarios, args.episodes, folder,
                      args.seed_offset, args.workers, videos=0, compare_to_expert=False,
                      rollout=rollout, progress=False)
+            write_json_atomic(ran_with, settings)
         rates = success_rates(summary, args.scenarios)
-        rows.append({"checkpoint": str(checkpoint), "step": step, **rates,
-                     "scenarios": args.scenarios})
+        rows.append({"checkpoint": str(checkpoint), "step": step, **rates})
         print(f"{checkpoint} (step {step}): "
               + ", ".join(f"{s} {r:.0f} %" for s, r in rates.items()), flush=True)
-    best = max(rows, key=pick_key)
+    best = max(rows, key=lambda row: pick_key(row, args.scenarios))
     table = io.StringIO()
     writer = csv.DictWriter(table, ["checkpoint", "step", *args.scenarios, "picked"])
     writer.writeheader()

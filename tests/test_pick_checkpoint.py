@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import sys
 
 import pytest
@@ -11,10 +12,13 @@ from chauffeurnet.training.checkpoint import save_checkpoint
 from experiments import pick_checkpoint
 
 COLUMNS = ["scenario", "episodes", "pass_pct", "collide_pct", "stuck_pct", "recover_pct"]
+DEFAULT_SETTINGS = {"scenarios": ["nudge", "recovery"], "episodes": 20, "seed_offset": 100,
+                    "lookahead_time_s": 0.4}
 
 
-def write_summary(folder, nudge_pass: float, recover: float) -> None:
+def write_summary(folder, nudge_pass: float, recover: float, settings=DEFAULT_SETTINGS) -> None:
     folder.mkdir(parents=True)
+    (folder / "pick_settings.json").write_text(json.dumps(settings))
     with (folder / "summary.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, COLUMNS)
         writer.writeheader()
@@ -41,7 +45,7 @@ def test_pick_prefers_the_mean_then_the_weakest_scenario_then_the_later_step(
     for step, (nudge, recover) in rates.items():
         path = tmp_path / "run" / "snapshots" / f"step_{step:06d}.pt"
         save_checkpoint(path, {"model": {}, "config": {}, "step": step})
-        write_summary(tmp_path / "pick" / f"snapshots_step_{step:06d}", nudge, recover)
+        write_summary(tmp_path / "pick" / f"run_step_{step:06d}", nudge, recover)
         checkpoints.append(str(path))
     monkeypatch.setattr(pick_checkpoint, "evaluate", lambda *a, **k: pytest.fail("reran"))
     monkeypatch.setattr(sys, "argv", ["pick", *checkpoints, "--out", str(tmp_path / "pick")])
@@ -50,9 +54,15 @@ def test_pick_prefers_the_mean_then_the_weakest_scenario_then_the_later_step(
     with (tmp_path / "pick" / "pick.csv").open() as f:
         picked = [row["step"] for row in csv.DictReader(f) if row["picked"] == "True"]
     assert picked == ["1500"]
+    # the same folders under another look-ahead are not taken for this one's results
+    monkeypatch.setattr(sys, "argv", ["pick", *checkpoints, "--out", str(tmp_path / "pick"),
+                                      "--lookahead-s", "0.6"])
+    with pytest.raises(ValueError, match="other settings"):
+        pick_checkpoint.main()
 
 
 def test_tuning_seeds_must_not_overlap_the_evaluation_seeds(tmp_path, monkeypatch):
-    monkeypatch.setattr(sys, "argv", ["pick", str(tmp_path / "x.pt"), "--seed-offset", "10"])
+    # seeds 20..39 are among the reported evaluation seeds 0..59
+    monkeypatch.setattr(sys, "argv", ["pick", str(tmp_path / "x.pt"), "--seed-offset", "20"])
     with pytest.raises(SystemExit):
         pick_checkpoint.main()

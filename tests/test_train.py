@@ -99,6 +99,11 @@ def test_weight_average_is_saved_resumed_and_snapshotted(episodes, tmp_path):
     assert any(not torch.equal(a["model"][k], a["train_model"][k]) for k in weights)  # it lags
     snapshots = sorted(p.name for p in (tmp_path / "a" / "snapshots").iterdir())
     assert snapshots == ["step_000003.pt", "step_000006.pt"]
+    with pytest.raises(ValueError, match="ema_decay"):  # the average cannot be switched off
+        run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", "resume=true",
+                              "steps=9"))
+    with pytest.raises(ValueError, match="snapshot_every=2 must be a multiple of val_every=3"):
+        run_training(tiny_cfg(episodes, tmp_path / "c", *options[:2], "snapshot_every=2"))
     last_snapshot = load_checkpoint(tmp_path / "a" / "snapshots" / "step_000006.pt")
     assert "optimizer" not in last_snapshot
     for key, value in a["model"].items():

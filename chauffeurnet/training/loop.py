@@ -152,6 +152,7 @@ def validate(
     max_batches: int,
 ) -> dict[str, float]:
     """Mean L2 per waypoint (px and m) of the model and of constant velocity."""
+    was_training = model.training
     model.eval()
     n = raster.future_steps
     sums = {"model": torch.zeros(n), "cv": torch.zeros(n)}
@@ -167,7 +168,7 @@ def validate(
         counts += c.cpu()
         cv = constant_velocity_px(batch["speed_now_mps"].cpu(), raster)
         sums["cv"] += waypoint_l2_px(cv, target.cpu(), valid.cpu())[0]
-    model.train()
+    model.train(was_training)
     metrics: dict[str, float] = {}
     for name, total in sums.items():
         per_k = (total / counts.clamp(min=1)).numpy()
@@ -190,6 +191,9 @@ def run_training(cfg: DictConfig) -> dict[str, Any]:
 def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     if cfg.threads:
         torch.set_num_threads(int(cfg.threads))
+    if cfg.snapshot_every and int(cfg.snapshot_every) % int(cfg.val_every):
+        raise ValueError(f"snapshot_every={cfg.snapshot_every} must be a multiple of "
+                         f"val_every={cfg.val_every}: snapshots are written at validations")
     out_dir = Path(cfg.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     config = OmegaConf.to_container(cfg, resolve=True)
@@ -239,6 +243,11 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         set_rng_state(resumed["rng"])
         start_step, best = int(resumed["step"]), float(resumed["best_metric"])
     ema = WeightAverage(model, float(cfg.ema_decay)) if cfg.ema_decay is not None else None
+    if resumed and ("train_model" in resumed) != (ema is not None):
+        # best_metric and best.pt belong to one kind of model: averaged or raw, not a mix
+        kind = "with" if "train_model" in resumed else "without"
+        raise ValueError(f"{last_path} was trained {kind} a weight average (ema_decay); "
+                         f"resume it with the same ema_decay setting")
     if ema is not None and "train_model" in resumed:
         ema.model.load_state_dict(resumed["model"])
     planning_model = model if ema is None else ema.model  # validated and saved as "model"
