@@ -80,9 +80,10 @@ def main() -> None:
         folder = out / f"{run_name(checkpoint)}_{checkpoint.stem}"
         summary, ran_with = folder / "summary.csv", folder / "pick_settings.json"
         if summary.exists() and ran_with.exists():
-            if json.loads(ran_with.read_text()) != settings:
-                raise ValueError(f"{folder} was evaluated under other settings "
-                                 f"({ran_with.read_text().strip()}): choose another --out")
+            earlier = json.loads(ran_with.read_text())
+            if earlier != settings:
+                raise ValueError(f"{folder} was evaluated under other settings ({earlier}): "
+                                 "choose another --out")
         else:
             evaluate(str(checkpoint.resolve()), args.scenarios, args.episodes, folder,
                      args.seed_offset, args.workers, videos=0, compare_to_expert=False,

@@ -45,11 +45,10 @@ def plan_log(checkpoint: str, scenario: str, seed: int, lookahead_s: float, ever
         length_m = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         heading_change = (ego[2] - trace.ego[0, 2] + np.pi) % (2 * np.pi) - np.pi
         values = [trace.times_s[k] - trace.times_s[0], ego[3], fit.speed_limit_mps[k],
-                  np.degrees(heading_change),
-                  fit.lateral_m[k], np.degrees(fit.heading_error_rad[k]), length_m,
-                  *plan.waypoints_m[-1],
-                  *plan.waypoints_m[0], np.degrees(plan.headings_rad[-1]), plan.speeds_mps[0],
-                  plan.speeds_mps[-1]]
+                  np.degrees(heading_change), fit.lateral_m[k],
+                  np.degrees(fit.heading_error_rad[k]), length_m, *plan.waypoints_m[-1],
+                  *plan.waypoints_m[0], np.degrees(plan.headings_rad[-1]),
+                  plan.speeds_mps[0], plan.speeds_mps[-1]]
         lines.append(" ".join(f"{v:.2f}" for v in values))
     return "\n".join(lines) + "\n"
 
