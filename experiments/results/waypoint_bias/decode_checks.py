@@ -1,16 +1,19 @@
 """The closed-loop checks of this folder's README: plans moved sideways, offsets recalibrated,
-or plans averaged over rotated rasters.
+plans averaged over rotated rasters, or smoothed.
 
     python experiments/results/waypoint_bias/decode_checks.py CHECKPOINT SCENARIO FIRST_SEED
         END_SEED [--lookahead-s 0.6] [--shift-left-m 0.15]
         [--calibrate COL_SLOPE COL_INTERCEPT ROW_SLOPE ROW_INTERCEPT] [--rotations-deg -6 0 6]
+        [--smooth-degree 3 [--smooth-headings]]
 
 Prints one outcome per seed and their counts. ``--shift-left-m`` moves every waypoint of every
 plan that far to the left; ``--calibrate`` inverts a measured offset line
 (``offset = slope * target + intercept``, from experiments/waypoint_bias.py) before the
 waypoints are decoded; ``--rotations-deg`` plans from the raster turned by each angle (as the
-training augmentation turns it), turns each plan back and averages them. None is a planner
-option: all were measured to drive worse.
+training augmentation turns it), turns each plan back and averages them; ``--smooth-degree``
+replaces x(t) and y(t) (and with ``--smooth-headings`` the headings) by their least-squares
+polynomial of that degree through the planning pose. None is a planner option: none was
+measured to drive better.
 """
 
 from __future__ import annotations
@@ -32,8 +35,10 @@ from chauffeurnet.planning.plan import Plan
 class AdjustedPlanner(ChauffeurNetPlanner):
     def __init__(self, checkpoint: str, shift_left_m: float,
                  calibration: tuple[float, float, float, float],
-                 rotations_rad: np.ndarray) -> None:
+                 rotations_rad: np.ndarray, smooth_degree: int, smooth_headings: bool) -> None:
         super().__init__(checkpoint)
+        self.smooth_degree = smooth_degree
+        self.smooth_headings = smooth_headings
         self.shift_left_m = shift_left_m
         self.calibration = calibration
         self.rotations_rad = rotations_rad
@@ -57,9 +62,23 @@ class AdjustedPlanner(ChauffeurNetPlanner):
         waypoints_m = np.einsum("rij,rnj->rni", turn_back, turned).mean(0)
         waypoints_m += np.array([0.0, self.shift_left_m])  # agent frame: y is to the left
         headings = out.heading_rad.float().numpy() - self.rotations_rad[:, None]
+        headings = headings.mean(0).astype(np.float64)
+        if self.smooth_degree:
+            waypoints_m = np.stack([self.smoothed(waypoints_m[:, 0]),
+                                    self.smoothed(waypoints_m[:, 1])], axis=1)
+            if self.smooth_headings:
+                headings = self.smoothed(headings)
         speeds = out.speed_mps.float().numpy().mean(0)
-        return Plan(waypoints_m, headings.mean(0).astype(np.float64),
+        return Plan(waypoints_m, headings,
                     np.maximum(speeds.astype(np.float64), 0.0), self.raster.dt_s)
+
+
+    def smoothed(self, values: np.ndarray) -> np.ndarray:
+        """Least-squares polynomial sum_d a_d t^d, d = 1..degree, of values [N] at t = k dt:
+        zero at the planning pose."""
+        t = self.raster.dt_s * np.arange(1, len(values) + 1)
+        powers = np.stack([t**d for d in range(1, self.smooth_degree + 1)], axis=1)
+        return powers @ np.linalg.lstsq(powers, values, rcond=None)[0]
 
 
 def main() -> None:
@@ -72,10 +91,13 @@ def main() -> None:
     parser.add_argument("--shift-left-m", type=float, default=0.0)
     parser.add_argument("--calibrate", type=float, nargs=4, default=(1.0, 0.0, 1.0, 0.0))
     parser.add_argument("--rotations-deg", type=float, nargs="+", default=[0.0])
+    parser.add_argument("--smooth-degree", type=int, default=0)
+    parser.add_argument("--smooth-headings", action="store_true")
     args = parser.parse_args()
     torch.set_num_threads(1)
     planner = AdjustedPlanner(args.checkpoint, args.shift_left_m, tuple(args.calibrate),
-                              np.deg2rad(args.rotations_deg))
+                              np.deg2rad(args.rotations_deg), args.smooth_degree,
+                              args.smooth_headings)
     config = RolloutConfig(controller=ControllerConfig(lookahead_time_s=args.lookahead_s))
     outcomes = []
     for seed in range(args.first_seed, args.end_seed):
