@@ -6,8 +6,9 @@
 Runs the model on clean (unperturbed, unrotated) samples of its own training data, split by
 episode exactly as training split it, and prints two things that the mean L2 error hides:
 - the mean *signed* error of each waypoint (prediction minus the expert's), along (x, forward)
-  and across (y, left) the agent frame, for samples whose expert path ends over 1 m left, within
-  1 m, or over 1 m right: a plan that sits to one side of the expert's, or cuts its curves;
+  and across (y, left) the agent frame, and of its heading (degrees, positive: turned left),
+  for samples whose expert path ends over 1 m left, within 1 m, or over 1 m right: a plan that
+  sits to one side of the expert's, cuts its curves, or turns too far;
 - the decoded sub-cell offset against its target (in cell units, for the steps whose arg-max is
   the waypoint's own cell): a least-squares line (slope 1, intercept 0 is unbiased; a slope
   below 1 pulls every waypoint towards the centre of its heatmap cell) and the mean error per
@@ -27,6 +28,7 @@ import torch
 from chauffeurnet.atomic import write_text_atomic
 from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, split_episodes
+from chauffeurnet.losses import wrap_angle_rad
 from chauffeurnet.model.heatmap import cell_coordinates
 from chauffeurnet.planning.chauffeurnet_planner import pixel_to_agent_m
 from chauffeurnet.training.checkpoint import load_checkpoint
@@ -43,12 +45,11 @@ def bend_of(targets_m: np.ndarray) -> np.ndarray:
     return np.where(end_y > BEND_M, "left", np.where(end_y < -BEND_M, "right", "straight"))
 
 
-def signed_errors(predicted_m: np.ndarray, targets_m: np.ndarray) -> dict[str, np.ndarray]:
-    """Mean prediction minus target [N, 2] (x, y) per bend, over the samples [S, N, 2] that
-    bend that way; bends with no sample are left out."""
+def mean_by_bend(errors: np.ndarray, targets_m: np.ndarray) -> dict[str, np.ndarray]:
+    """Mean of per-sample errors [S, ...] over the samples whose expert path [S, N, 2] bends
+    each way; bends with no sample are left out."""
     bends = bend_of(targets_m)
-    return {bend: (predicted_m[bends == bend] - targets_m[bends == bend]).mean(0)
-            for bend in BENDS if (bends == bend).any()}
+    return {bend: errors[bends == bend].mean(0) for bend in BENDS if (bends == bend).any()}
 
 
 def offset_calibration(
@@ -87,7 +88,7 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
     chosen = np.random.default_rng(0).permutation(len(dataset))[:samples]
     stride = raster.target_stride
     grid_hw = (raster.target_size_px[1], raster.target_size_px[0])
-    predicted, targets, offsets, offset_targets = [], [], [], []
+    predicted, targets, offsets, offset_targets, heading_errors = [], [], [], [], []
     for start in range(0, len(chosen), batch_size):
         batch = [dataset[int(i)] for i in chosen[start:start + batch_size]]
         batch = [b for b in batch if float(b["speed_now_mps"]) >= min_speed_mps
@@ -98,6 +99,9 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
         target_px = torch.stack([b["waypoints_px"] for b in batch]).float()  # [B, N, 2]
         predicted.append(pixel_to_agent_m(raster, out.waypoints_px.float().numpy()))
         targets.append(pixel_to_agent_m(raster, target_px.numpy()))
+        target_rad = torch.stack([b["headings_rad"] for b in batch]).float()  # [B, N]
+        heading_errors.append(np.degrees(wrap_angle_rad(out.heading_rad.float() - target_rad)
+                                         .numpy()))
         readout = cell_coordinates(out.readout_cells, grid_hw)  # [B, N, 2] (col, row)
         own = (readout == torch.floor(target_px / stride)).all(-1)  # [B, N]
         offsets.append(out.subpixel.float()[own].numpy())
@@ -105,15 +109,19 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
     if not predicted:
         raise ValueError(f"no sample of {files[0].parent} at {min_speed_mps} m/s or more")
     predicted_m, targets_m = np.concatenate(predicted), np.concatenate(targets)
+    heading_error_deg = np.concatenate(heading_errors)
     lines = [f"# {checkpoint}: {len(predicted_m)} {split} samples of {', '.join(scenarios)} "
              f"at >= {min_speed_mps} m/s ({raster.pixel_size_m} m/px, cells of "
              f"{raster.pixel_size_m * stride} m)",
-             "mean signed error per waypoint, m (prediction - expert; x forward, y left):"]
+             "mean signed error per waypoint, prediction - expert (x forward and y left, m; "
+             "heading h, deg, positive left):"]
     bends = bend_of(targets_m)
-    for bend, error in signed_errors(predicted_m, targets_m).items():
+    headings = mean_by_bend(heading_error_deg, targets_m)
+    for bend, error in mean_by_bend(predicted_m - targets_m, targets_m).items():
         lines.append(f"  {bend:8s} n={int((bends == bend).sum()):4d} "
                      f"x: {' '.join(f'{v:+.2f}' for v in error[:, 0])}")
         lines.append(f"  {'':8s} {'':6s} y: {' '.join(f'{v:+.2f}' for v in error[:, 1])}")
+        lines.append(f"  {'':8s} {'':6s} h: {' '.join(f'{v:+.2f}' for v in headings[bend])}")
     lines.append("sub-cell offset, own-cell read-outs (cell units; slope 1 / intercept 0 is "
                  "unbiased), mean error per fifth of the cell:")
     offset, offset_target = np.concatenate(offsets), np.concatenate(offset_targets)

@@ -7,7 +7,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from chauffeurnet.training.loop import run_training
-from experiments.waypoint_bias import measure, offset_calibration, signed_errors
+from experiments.waypoint_bias import mean_by_bend, measure, offset_calibration
 from tests.helpers import driving_episode
 from tests.test_train import CONF
 
@@ -21,13 +21,13 @@ def test_offset_calibration_finds_a_pull_towards_the_cell_centre():
     np.testing.assert_allclose(per_fifth, [0.16, 0.08, 0.0, -0.08, -0.16], atol=0.01)
 
 
-def test_signed_errors_are_grouped_by_the_way_the_expert_path_bends():
+def test_errors_are_averaged_by_the_way_the_expert_path_bends():
     steps = np.arange(1, 11, dtype=float)
     straight = np.stack([steps * 3, np.zeros(10)], 1)
     left = np.stack([steps * 3, 0.03 * steps**2], 1)  # ends 3 m to the left
     targets = np.stack([straight, left, left])
     predicted = targets + np.array([[0.0, -0.1], [0.0, 0.2], [0.0, 0.4]])[:, None, :]
-    errors = signed_errors(predicted, targets)
+    errors = mean_by_bend(predicted - targets, targets)
     assert set(errors) == {"straight", "left"}
     np.testing.assert_allclose(errors["straight"][:, 1], -0.1)
     np.testing.assert_allclose(errors["left"][:, 1], 0.3)
@@ -50,5 +50,6 @@ def test_measure_reports_a_trained_checkpoint_and_names_a_missing_scenario(tmp_p
     assert "8 val samples of test" in text
     assert "straight n=   8" in text  # the ego drives straight east
     assert "column (across)" in text and "row (along)" in text
+    assert len([line for line in text.splitlines() if line.strip().startswith("h:")]) == 1
     with pytest.raises(ValueError, match="no val episodes of scenarios"):
         measure(str(tmp_path / "run" / "last.pt"), "val", ["nudge"], 8, 5.0)
