@@ -34,13 +34,15 @@ from chauffeurnet.training.plots import plot_training_curves
 PAPER_SCENARIOS = ["nudge", "recovery", "slow-car"]
 REPO = Path(__file__).resolve().parents[1]
 # The model of experiments/results/training/README.md (model card there) and the curves of its
-# six training stages: M4, 19,000 steps, the last 6,000 on the undivided-street nudge.
+# eight training stages: M4, 21,500 steps, the last 1,500 with the perturbed examples' imitation
+# weighted 1.0.
 RESULTS = REPO / "experiments/results"
-COMMITTED_CHECKPOINT = RESULTS / "training/ablation_m4_undivided_19k_best.pt"
+COMMITTED_CHECKPOINT = RESULTS / "training/ablation_m4_piw1_21k5.pt"
 COMMITTED_METRICS = [RESULTS / path for path in (
     "training/ablation_m4_metrics.csv", "training/ablation_m4_long_metrics.csv",
     "recovery_rejoin/m4_rejoin_metrics.csv", "recovery_rejoin/m4_rejoin_long_metrics.csv",
-    "nudge_undivided/m4_ft_metrics.csv", "nudge_undivided/m4_ft2_metrics.csv")]
+    "nudge_undivided/m4_ft_metrics.csv", "nudge_undivided/m4_ft2_metrics.csv",
+    "training/ablation_m4_ema_v5_1000_metrics.csv", "training/ablation_m4_piw1_metrics.csv")]
 COMMITTED_LOOKAHEAD_S = 0.6  # this model's controller look-ahead (model card)
 DEMO_SEED = 2000
 TRAIN_SEED = 3000  # the demo's training episodes: apart from the suite's seeds and the demo's
