@@ -1,0 +1,27 @@
+"""The model that ``make demo`` evaluates: committed, loadable, and driving on along a road."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from chauffeurnet.demo import COMMITTED_CHECKPOINT, COMMITTED_METRICS
+from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
+from tests.helpers import driving_episode
+
+
+def test_the_demo_model_and_its_curves_are_committed():
+    assert COMMITTED_CHECKPOINT.exists()
+    assert COMMITTED_CHECKPOINT.stat().st_size < 20 * 2**20  # the issue's limit for the repo
+    missing = [path.name for path in COMMITTED_METRICS if not path.exists()]
+    assert not missing
+
+
+def test_the_demo_model_plans_ahead_at_the_speed_it_drives():
+    planner = ChauffeurNetPlanner(COMMITTED_CHECKPOINT)
+    episode = driving_episode(frames=60)  # straight east along lane 0 at 10 m/s
+    plan = planner.plan(episode.scene(45, 8.0, 1.0, 0))
+    forward_m, left_m = plan.waypoints_m[:, 0], plan.waypoints_m[:, 1]
+    assert np.all(np.diff(forward_m) > 0)  # every waypoint further ahead than the last
+    # 2 s at 10 m/s is 20 m; the lane is straight, so the plan stays in it
+    assert 15.0 < forward_m[-1] < 25.0 and np.abs(left_m).max() < 1.0
+    assert np.all(np.abs(plan.speeds_mps - 10.0) < 2.5)
