@@ -182,7 +182,8 @@ def test_a_stage_that_needs_a_checkpoint_names_the_way_to_get_one(tmp_path):
 
 
 def test_the_commands_compose_with_the_project_configs(tmp_path):
-    opts = StudyOptions(tmp_path, train_jobs=2, train_args=("batch_size=8",))
+    opts = StudyOptions(tmp_path, train_jobs=2, train_args=("batch_size=8",),
+                        eval_args=("+rollout.controller.lookahead_time_s=0.6",))
     train = stages.train_command(opts, ["m0", "m3"])
     overrides = train[train.index("-m", 3) + 1:]
     overrides[0] = "experiment=m3"  # one job of the sweep
@@ -194,6 +195,11 @@ def test_the_commands_compose_with_the_project_configs(tmp_path):
         evaluate = stages.evaluate_command(opts, "expert", PAPER_SCENARIOS, 20, tmp_path / "e")
         cfg = compose("evaluate", overrides=evaluate[3:])
         assert list(cfg.scenarios) == list(PAPER_SCENARIOS) and cfg.compare_to_expert is False
+        assert "lookahead_time_s" not in cfg.rollout.get("controller", {})  # references: as is
+        evaluate = stages.evaluate_command(opts, "runs/m4/best.pt", PAPER_SCENARIOS, 20,
+                                           tmp_path / "e")
+        cfg = compose("evaluate", overrides=evaluate[3:])
+        assert cfg.rollout.controller.lookahead_time_s == 0.6 and cfg.compare_to_expert
         cfg = compose("collect", overrides=stages.collect_command(opts)[3:],
                       return_hydra_config=True)
         assert cfg.episodes == 160 and cfg.out_dir == str(tmp_path / "data")

@@ -15,8 +15,9 @@ there, so the same command continues a study that was interrupted:
                whole validation split, clean and perturbed (Figure 8). Done: open_loop/MODEL.json.
   closed_loop  per model, `python -m chauffeurnet.evaluate` of best.pt on nudge, recovery and
                slow car (seeds 0..19, Figure 7) and on the rest of the suite; with
-               --evaluate-references also the expert and constant velocity. Done: a
-               summary.csv with every scenario at the episodes asked for.
+               --evaluate-references also the expert and constant velocity; --eval-arg
+               passes further overrides to the models' runs (e.g. the controller's
+               look-ahead). Done: a summary.csv with every scenario at the episodes asked for.
   report       report/report.md with Figure 7 (table, CSV, chart), Figure 8, the whole suite
                beside the expert, constant velocity and behavioural cloning, training curves
                and the study record. Always rebuilt (it only reads).
@@ -289,6 +290,9 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
         help="seeds of each of the paper's scenarios")
     add("--rest-episodes", type=int, default=d.rest_episodes,
         help="seeds of each other scenario (0: skip them)")
+    add("--eval-arg", nargs="+", action="extend", default=[], metavar="KEY=VALUE",
+        help="any further Hydra override of every model's closed-loop run, e.g. "
+             "+rollout.controller.lookahead_time_s=0.6")
     add("--eval-workers", type=int, default=d.eval_workers, help="processes")
     add("--eval-device", default=d.eval_device, help="cpu | cuda | cuda:N")
     add("--videos", type=int, default=d.videos, help="GIFs per scenario")
@@ -307,9 +311,10 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
         val_every=a.val_every, val_batches=a.val_batches, batch_size=a.batch_size,
         threads=a.threads, precision=a.precision, train_jobs=a.train_jobs,
         data_workers=a.data_workers, device=a.device, seed=a.seed,
-        train_args=tuple(a.train_arg), eval_episodes=a.eval_episodes,
-        rest_episodes=a.rest_episodes, eval_workers=a.eval_workers, eval_device=a.eval_device,
-        videos=a.videos, evaluate_references=a.evaluate_references)
+        train_args=tuple(a.train_arg), eval_args=tuple(a.eval_arg),
+        eval_episodes=a.eval_episodes, rest_episodes=a.rest_episodes,
+        eval_workers=a.eval_workers, eval_device=a.eval_device, videos=a.videos,
+        evaluate_references=a.evaluate_references)
     given = Given(runs=_single(_pairs(a.runs, MODELS), "--runs"),
                   open_loop=_single(_pairs(a.open_loop, MODELS), "--open-loop"),
                   closed_loop=_pairs(a.closed_loop, MODELS), references=_pairs(a.reference))

@@ -45,6 +45,9 @@ class StudyOptions:
     train_args: tuple[str, ...] = ()  # further Hydra overrides of every training run
     eval_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each of the paper's scenarios
     rest_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each other scenario
+    # further Hydra overrides of every model's closed-loop run (not the references'), e.g.
+    # "+rollout.controller.lookahead_time_s=0.6", the look-ahead M4 was tuned to
+    eval_args: tuple[str, ...] = ()
     eval_workers: int = 2
     eval_device: str = "cpu"  # of the closed-loop planner: cpu | cuda | cuda:N
     videos: int = 1  # GIFs of the first seeds of each scenario
@@ -149,8 +152,9 @@ def evaluate_command(opts: StudyOptions, planner: str, scenarios: tuple[str, ...
                      episodes: int, out_dir: Path) -> list[str]:
     # Against the expert on the same seed: progress relative to it enters the score.
     compare = planner != "expert"
+    model_args = () if planner in ("expert", "constant-velocity") else opts.eval_args
     return [sys.executable, "-m", "chauffeurnet.evaluate", f"planner={planner}",
             f"scenarios=[{','.join(scenarios)}]", f"episodes={episodes}", "seed_offset=0",
             f"workers={opts.eval_workers}", f"videos={opts.videos}",
             f"compare_to_expert={str(compare).lower()}", f"device={opts.eval_device}",
-            f"out_dir={out_dir}"]
+            f"out_dir={out_dir}", *model_args]
