@@ -183,7 +183,8 @@ def test_a_stage_that_needs_a_checkpoint_names_the_way_to_get_one(tmp_path):
 
 def test_the_commands_compose_with_the_project_configs(tmp_path):
     opts = StudyOptions(tmp_path, train_jobs=2, train_args=("batch_size=8",),
-                        eval_args=("+rollout.controller.lookahead_time_s=0.6",))
+                        eval_args=("+rollout.controller.min_lookahead_m=2.0",
+                                   "m4:+rollout.controller.lookahead_time_s=0.6"))
     train = stages.train_command(opts, ["m0", "m3"])
     overrides = train[train.index("-m", 3) + 1:]
     overrides[0] = "experiment=m3"  # one job of the sweep
@@ -195,11 +196,13 @@ def test_the_commands_compose_with_the_project_configs(tmp_path):
         evaluate = stages.evaluate_command(opts, "expert", PAPER_SCENARIOS, 20, tmp_path / "e")
         cfg = compose("evaluate", overrides=evaluate[3:])
         assert list(cfg.scenarios) == list(PAPER_SCENARIOS) and cfg.compare_to_expert is False
-        assert "lookahead_time_s" not in cfg.rollout.get("controller", {})  # references: as is
-        evaluate = stages.evaluate_command(opts, "runs/m4/best.pt", PAPER_SCENARIOS, 20,
-                                           tmp_path / "e")
-        cfg = compose("evaluate", overrides=evaluate[3:])
-        assert cfg.rollout.controller.lookahead_time_s == 0.6 and cfg.compare_to_expert
+        assert not cfg.rollout.get("controller")  # a reference runs as it is
+        for model, lookahead in (("m4", 0.6), ("m0", None)):  # the prefixed one: M4's only
+            evaluate = stages.evaluate_command(opts, f"runs/{model}/best.pt", PAPER_SCENARIOS,
+                                               20, tmp_path / "e", model=model)
+            cfg = compose("evaluate", overrides=evaluate[3:])
+            assert cfg.rollout.controller.min_lookahead_m == 2.0 and cfg.compare_to_expert
+            assert cfg.rollout.controller.get("lookahead_time_s") == lookahead
         cfg = compose("collect", overrides=stages.collect_command(opts)[3:],
                       return_hydra_config=True)
         assert cfg.episodes == 160 and cfg.out_dir == str(tmp_path / "data")
@@ -248,3 +251,7 @@ def test_parse_args_given_results(tmp_path):
         parse_args(["--study", str(tmp_path), "--runs", "m9=a"])
     with pytest.raises(SystemExit):
         parse_args(["--study", str(tmp_path), "--stages", "train,evaluate"])
+    opts, _, _ = parse_args(["--study", str(tmp_path), "--eval-arg", "m4:a=1", "b=x:y"])
+    assert opts.eval_args == ("m4:a=1", "b=x:y")
+    with pytest.raises(SystemExit):  # a model prefix the study does not know
+        parse_args(["--study", str(tmp_path), "--eval-arg", "m9:a=1"])

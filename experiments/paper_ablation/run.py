@@ -16,7 +16,7 @@ there, so the same command continues a study that was interrupted:
   closed_loop  per model, `python -m chauffeurnet.evaluate` of best.pt on nudge, recovery and
                slow car (seeds 0..19, Figure 7) and on the rest of the suite; with
                --evaluate-references also the expert and constant velocity; --eval-arg
-               passes further overrides to the models' runs (e.g. the controller's
+               passes further overrides to the models' runs, all or one (e.g. M4's
                look-ahead). Done: a summary.csv with every scenario at the episodes asked for.
   report       report/report.md with Figure 7 (table, CSV, chart), Figure 8, the whole suite
                beside the expert, constant velocity and behavioural cloning, training curves
@@ -202,7 +202,7 @@ class Study:
                 if episodes > 0 and not st.evaluation_done(out_dir, scenarios, episodes):
                     planner = spec or str(self._checkpoint(name))
                     self._execute(st.evaluate_command(self.opts, planner, scenarios, episodes,
-                                                      out_dir))
+                                                      out_dir, model=None if spec else name))
         if not self.commands:
             return Stage("skipped", "every evaluation done or given")
         return Stage("ran")
@@ -290,9 +290,9 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
         help="seeds of each of the paper's scenarios")
     add("--rest-episodes", type=int, default=d.rest_episodes,
         help="seeds of each other scenario (0: skip them)")
-    add("--eval-arg", nargs="+", action="extend", default=[], metavar="KEY=VALUE",
-        help="any further Hydra override of every model's closed-loop run, e.g. "
-             "+rollout.controller.lookahead_time_s=0.6")
+    add("--eval-arg", nargs="+", action="extend", default=[], metavar="[MODEL:]KEY=VALUE",
+        help="any further Hydra override of every model's closed-loop run, or of one model's "
+             "with a MODEL: prefix, e.g. m4:+rollout.controller.lookahead_time_s=0.6")
     add("--eval-workers", type=int, default=d.eval_workers, help="processes")
     add("--eval-device", default=d.eval_device, help="cpu | cuda | cuda:N")
     add("--videos", type=int, default=d.videos, help="GIFs per scenario")
@@ -302,6 +302,10 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
     names = tuple(s for s in a.stages.split(",") if s)
     if unknown := [s for s in names if s not in STAGES]:
         p.error(f"unknown stage(s) {unknown}; stages: {', '.join(STAGES)}")
+    for arg in a.eval_arg:
+        prefix, _, rest = arg.partition(":")
+        if rest and "=" not in prefix and prefix not in MODELS:
+            p.error(f"--eval-arg {arg!r}: unknown model {prefix!r}; models: {', '.join(MODELS)}")
     models = tuple(m for m in a.models.split(",") if m)
     if unknown := [m for m in models if m not in MODELS]:
         p.error(f"unknown model(s) {unknown}; models: {', '.join(MODELS)}")

@@ -45,8 +45,9 @@ class StudyOptions:
     train_args: tuple[str, ...] = ()  # further Hydra overrides of every training run
     eval_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each of the paper's scenarios
     rest_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each other scenario
-    # further Hydra overrides of every model's closed-loop run (not the references'), e.g.
-    # "+rollout.controller.lookahead_time_s=0.6", the look-ahead M4 was tuned to
+    # further Hydra overrides of the models' closed-loop runs (not the references'):
+    # "KEY=VALUE" for every model, "MODEL:KEY=VALUE" for one, e.g.
+    # "m4:+rollout.controller.lookahead_time_s=0.6", the look-ahead M4 was tuned to
     eval_args: tuple[str, ...] = ()
     eval_workers: int = 2
     eval_device: str = "cpu"  # of the closed-loop planner: cpu | cuda | cuda:N
@@ -148,11 +149,28 @@ def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int) ->
     return all(counts.get(s) == episodes for s in scenarios)
 
 
+def model_eval_args(eval_args: tuple[str, ...], model: str | None) -> list[str]:
+    """The overrides of ``eval_args`` that apply to ``model`` (None: a reference, none apply):
+    the unprefixed ones and those prefixed with ``model:``."""
+    if model is None:
+        return []
+    chosen = []
+    for arg in eval_args:
+        prefix, _, rest = arg.partition(":")
+        if not rest or "=" in prefix:  # no model prefix: every model
+            chosen.append(arg)
+        elif prefix == model:
+            chosen.append(rest)
+    return chosen
+
+
 def evaluate_command(opts: StudyOptions, planner: str, scenarios: tuple[str, ...],
-                     episodes: int, out_dir: Path) -> list[str]:
+                     episodes: int, out_dir: Path, model: str | None = None) -> list[str]:
+    """``model``: the study's model name when ``planner`` is its checkpoint (its ``eval_args``
+    apply), None for a reference planner."""
     # Against the expert on the same seed: progress relative to it enters the score.
     compare = planner != "expert"
-    model_args = () if planner in ("expert", "constant-velocity") else opts.eval_args
+    model_args = model_eval_args(opts.eval_args, model)
     return [sys.executable, "-m", "chauffeurnet.evaluate", f"planner={planner}",
             f"scenarios=[{','.join(scenarios)}]", f"episodes={episodes}", "seed_offset=0",
             f"workers={opts.eval_workers}", f"videos={opts.videos}",
