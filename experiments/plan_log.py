@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from chauffeurnet.atomic import write_text_atomic
-from chauffeurnet.evaluation.geometry import fit_to_lanes
+from chauffeurnet.evaluation.geometry import fit_to_lanes, plan_world
 from chauffeurnet.evaluation.outcomes import outcome
 from chauffeurnet.evaluation.planners import make_planner
 from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
@@ -31,14 +31,6 @@ from chauffeurnet.planning.controller import ControllerConfig
 HEADER = ("t_s speed_mps lane_limit_mps heading_change_deg lane_offset_m heading_error_deg "
           "path_length_m end_x_m end_y_m first_x_m first_y_m end_heading_deg first_speed_mps "
           "last_speed_mps")
-
-
-def world_waypoints(origin: np.ndarray, waypoints_m: np.ndarray) -> np.ndarray:
-    """Agent-frame waypoints [N, 2] of a plan made at world pose ``origin`` [3] -> world poses
-    [N, 3] with the origin's heading (only the positions are fitted to lanes)."""
-    c, s = np.cos(origin[2]), np.sin(origin[2])
-    xy = origin[:2] + waypoints_m @ np.array([[c, s], [-s, c]])
-    return np.concatenate([xy, np.full((len(xy), 1), origin[2])], axis=1)
 
 
 def plan_log(checkpoint: str, scenario: str, seed: int, lookahead_s: float, every: int,
@@ -70,7 +62,7 @@ def plan_log(checkpoint: str, scenario: str, seed: int, lookahead_s: float, ever
             car = np.full(steps, np.nan)
             ahead = fit.lateral_m[k + 1 : k + 1 + steps]
             car[: len(ahead)] = ahead
-            planned = fit_to_lanes(trace.the_map, world_waypoints(ego[:3], plan.waypoints_m))
+            planned = fit_to_lanes(trace.the_map, plan_world(ego[:3], plan.waypoints_m))
             values += [*car, *planned.lateral_m]
         lines.append(" ".join(f"{v:.2f}" for v in values))
     return "\n".join(lines) + "\n"

@@ -26,22 +26,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
-from chauffeurnet.evaluation.geometry import fit_to_lanes
+from chauffeurnet.evaluation.geometry import fit_to_lanes, plan_world
 from chauffeurnet.evaluation.outcomes import RECOVERED_LATERAL_M, RECOVERED_WINDOW_S, outcome
 from chauffeurnet.evaluation.rollout import run_rollout
 from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
 from chauffeurnet.training.plots import save_figure
 
 OFFSET_BAND_M = (0.4, 1.0)  # plans made this far off a lane centre enter the right panel
-
-
-def plan_world(origin: np.ndarray, waypoints_m: np.ndarray) -> np.ndarray:
-    """Agent-frame waypoints [N, 2] of a plan made at world pose ``origin`` [3] -> world [N, 3]
-    (the heading column is the origin's: only positions are fitted to lanes)."""
-    c, s = np.cos(origin[2]), np.sin(origin[2])
-    x = origin[0] + c * waypoints_m[:, 0] - s * waypoints_m[:, 1]
-    y = origin[1] + s * waypoints_m[:, 0] + c * waypoints_m[:, 1]
-    return np.stack([x, y, np.full(len(x), origin[2])], 1)
 
 
 def drive(checkpoint: Path, seeds: list[int]) -> dict:

@@ -31,8 +31,8 @@ from chauffeurnet.data.dataset import EpisodeDataset, split_episodes
 from chauffeurnet.losses import wrap_angle_rad
 from chauffeurnet.model.heatmap import cell_coordinates
 from chauffeurnet.planning.chauffeurnet_planner import pixel_to_agent_m
-from chauffeurnet.training.checkpoint import load_checkpoint
-from chauffeurnet.training.loop import build_model, raster_for, sample_config
+from chauffeurnet.training.loop import load_inference_model, sample_config
+from rasterizer.frame import RasterConfig
 
 BENDS = ("left", "straight", "right")
 BEND_M = 1.0  # the expert's last waypoint this far to a side makes a sample a bend
@@ -69,12 +69,9 @@ def offset_calibration(
 @torch.inference_mode()
 def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
             min_speed_mps: float, batch_size: int = 32) -> str:
-    state = load_checkpoint(checkpoint, "cpu")
+    model, state = load_inference_model(checkpoint)
     config = state["config"]
-    model = build_model(config["model"], training_heads=False)
-    model.load_state_dict(state["model"], strict=False)
-    model.eval()
-    raster = raster_for(config["raster"], model)
+    raster = RasterConfig(**state["raster"])  # what the model was trained and plans with
     train_files, val_files = split_episodes(list_episodes(config["data"]["dir"]),
                                             config["data"]["val_fraction"], config["seed"])
     files = [f for f in (val_files if split == "val" else train_files)

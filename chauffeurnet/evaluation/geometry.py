@@ -62,3 +62,12 @@ def fit_to_lanes(the_map: MapData, poses: np.ndarray) -> LaneFit:
         heading_error[idx] = error[better]
         limit[idx] = lane.speed_limit_mps
     return LaneFit(lateral, heading_error, limit)
+
+
+def plan_world(origin: np.ndarray, waypoints_m: np.ndarray) -> np.ndarray:
+    """Agent-frame waypoints [N, 2] of a plan made at world pose ``origin`` [3] -> world [N, 3]
+    (the heading column is the origin's: only positions are fitted to lanes)."""
+    c, s = np.cos(origin[2]), np.sin(origin[2])
+    x = origin[0] + c * waypoints_m[:, 0] - s * waypoints_m[:, 1]
+    y = origin[1] + s * waypoints_m[:, 0] + c * waypoints_m[:, 1]
+    return np.stack([x, y, np.full(len(x), origin[2])], 1)

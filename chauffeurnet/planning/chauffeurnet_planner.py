@@ -10,8 +10,7 @@ import numpy as np
 import torch
 
 from chauffeurnet.planning.plan import Plan
-from chauffeurnet.training.checkpoint import load_checkpoint
-from chauffeurnet.training.loop import build_model
+from chauffeurnet.training.loop import load_inference_model
 from rasterizer.frame import RasterConfig, world_to_pixel_matrix
 from rasterizer.rasterizer import Rasterizer
 from rasterizer.scene import Scene
@@ -26,15 +25,9 @@ def pixel_to_agent_m(raster: RasterConfig, points_px: np.ndarray) -> np.ndarray:
 
 class ChauffeurNetPlanner:
     def __init__(self, checkpoint: str | os.PathLike, device: str = "cpu") -> None:
-        state = load_checkpoint(checkpoint, device)
         self.name = f"chauffeurnet:{os.fspath(checkpoint)}"
         self.device = torch.device(device)
-        self.model = build_model(state["config"]["model"], training_heads=False)
-        # The checkpoint may hold the training-only heads: the inference model has none.
-        missing, _ = self.model.load_state_dict(state["model"], strict=False)
-        if missing:
-            raise ValueError(f"checkpoint {checkpoint} lacks model weights {missing[:5]}")
-        self.model.to(self.device).eval()
+        self.model, state = load_inference_model(checkpoint, self.device)
         self.raster = RasterConfig(**state["raster"])
         self.rasterizer = Rasterizer(self.raster)
         self.last_inputs: np.ndarray | None = None  # [C, H, W] of the latest plan, for videos

@@ -63,6 +63,19 @@ def build_model(model_cfg: dict[str, Any], training_heads: bool = True) -> Chauf
     return ChauffeurNet(**kwargs)
 
 
+def load_inference_model(
+    checkpoint: str | Path, device: str | torch.device = "cpu"
+) -> tuple[ChauffeurNet, dict[str, Any]]:
+    """A checkpoint's planning model (no training-only heads; the checkpoint may hold them) on
+    ``device`` in eval mode, and the checkpoint's state; weights it lacks raise, naming it."""
+    state = load_checkpoint(checkpoint, device)
+    model = build_model(state["config"]["model"], training_heads=False)
+    missing, _ = model.load_state_dict(state["model"], strict=False)
+    if missing:
+        raise ValueError(f"checkpoint {checkpoint} lacks model weights {missing[:5]}")
+    return model.to(device).eval(), state
+
+
 def raster_for(raster_cfg: dict[str, Any], model: ChauffeurNet) -> RasterConfig:
     """The raster preset with its target stride taken from the model (one source of truth)."""
     name = raster_cfg["preset"]

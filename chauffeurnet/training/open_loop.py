@@ -22,18 +22,15 @@ from torch.utils.data import DataLoader
 from chauffeurnet.atomic import write_json_atomic
 from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, split_episodes
-from chauffeurnet.training.checkpoint import load_checkpoint
-from chauffeurnet.training.loop import build_model, sample_config, validate
+from chauffeurnet.training.loop import load_inference_model, sample_config, validate
 from chauffeurnet.training.plots import save_figure
 from rasterizer.frame import RasterConfig
 
 
 def open_loop_metrics(checkpoint: str | Path, data_dir: str | Path | None = None,
                       batch_size: int = 32) -> dict[str, dict[str, float]]:
-    state = load_checkpoint(checkpoint)
+    model, state = load_inference_model(checkpoint)
     config = state["config"]
-    model = build_model(config["model"], training_heads=False)
-    model.load_state_dict(state["model"], strict=False)
     raster = RasterConfig(**state["raster"])
     files = list_episodes(data_dir or config["data"]["dir"])
     _, val_files = split_episodes(files, config["data"]["val_fraction"], config["seed"])

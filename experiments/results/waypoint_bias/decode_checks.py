@@ -72,7 +72,6 @@ class AdjustedPlanner(ChauffeurNetPlanner):
         return Plan(waypoints_m, headings,
                     np.maximum(speeds.astype(np.float64), 0.0), self.raster.dt_s)
 
-
     def smoothed(self, values: np.ndarray) -> np.ndarray:
         """Least-squares polynomial sum_d a_d t^d, d = 1..degree, of values [N] at t = k dt:
         zero at the planning pose."""
