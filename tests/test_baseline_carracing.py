@@ -11,6 +11,7 @@ import torch
 from chauffeurnet.baselines.actions import (
     ACCELERATE,
     BRAKE,
+    BRAKING_CLASSES,
     CLASS_ACTIONS,
     COAST,
     LEFT,
@@ -263,3 +264,53 @@ def test_diagnosis_measures_curvature_duty_and_runs():
     assert duty[50] == pytest.approx(1.0) and duty[0] < 1.0
     assert duty_toward(np.array([RIGHT] * 100), np.ones(100)).max() == 0.0
 
+
+
+def test_speed_profile_averages_per_tile_and_fills_the_loop():
+    from chauffeurnet.baselines.carracing_speed_blind import speed_profile_by_tile
+
+    tiles = np.array([0, 0, 1, 4, 4])
+    speeds = np.array([10.0, 20.0, 30.0, 50.0, 70.0])
+    # Tiles 2 and 3 lie between 30 and 60; tile 5 between 60 and tile 0's 15 (the loop closes).
+    np.testing.assert_allclose(speed_profile_by_tile(tiles, speeds, 6),
+                               [15.0, 30.0, 40.0, 50.0, 60.0, 37.5])
+    with pytest.raises(ValueError, match="non-empty"):
+        speed_profile_by_tile(np.array([], dtype=int), np.array([]), 6)
+
+
+def test_assumed_speed_drives_the_pedals_not_the_speedometer():
+    from chauffeurnet.baselines.carracing_expert import TrackExpert
+
+    angle = np.linspace(0.0, 2 * np.pi, 200, endpoint=False)
+    track = [(a, a, 60.0 * np.cos(a), 60.0 * np.sin(a)) for a in angle]  # radius 60 m, left
+    expert = TrackExpert()
+    expert.reset(track)
+    pos, heading = np.array([60.0, 0.0]), 0.0  # on the line, facing up (counter-clockwise)
+    vel = np.array([0.0, 30.0])
+    measured = expert.act(pos, heading, vel, 0.5)
+    assert measured == expert.act(pos, heading, vel, 0.5, assumed_speed_mps=30.0)
+    # Believing it is far too fast for a 60 m bend, the same car brakes; believing it stands
+    # still, it does not.
+    assert expert.act(pos, heading, vel, 0.5, assumed_speed_mps=300.0) in BRAKING_CLASSES
+    assert expert.act(pos, heading, vel, 0.5, assumed_speed_mps=0.0) not in BRAKING_CLASSES
+    assert expert.tile_index == 0
+
+
+@pytest.mark.slow
+def test_speed_blind_expert_drives_a_recorded_profile():
+    pytest.importorskip("Box2D")
+    from chauffeurnet.baselines.carracing_play import make_env, run_episode
+    from chauffeurnet.baselines.carracing_speed_blind import (
+        record_speed_profile,
+        speed_blind_driver,
+    )
+
+    env = make_env(max_steps=200)
+    expert_run, profile = record_speed_profile(env, seed=3)
+    blind = run_episode(env, speed_blind_driver(profile), seed=3)
+    stopped = run_episode(env, speed_blind_driver(np.full_like(profile, 500.0)), seed=3)
+    env.close()
+    assert profile.shape == (expert_run.tiles_total,) and profile.max() > 20.0
+    assert blind.tiles_visited >= 0.8 * expert_run.tiles_visited
+    # A driver that believes it is always far too fast brakes throughout and gets nowhere.
+    assert stopped.tiles_visited < 0.2 * expert_run.tiles_visited

@@ -87,7 +87,8 @@ class TrackExpert:
             signed_curvature_inv_m(self._xy_m, self.params.curvature_window))
         self._index = 0
 
-    def _nearest(self, pos_m: np.ndarray) -> int:
+    def nearest_tile(self, pos_m: np.ndarray) -> int:
+        """The centre-line tile nearest `pos_m` [2], searched near the last one first."""
         n = len(self._xy_m)
         window = (self._index + np.arange(-10, 30)) % n  # progress is forward, rarely back
         d = np.linalg.norm(self._xy_m[window] - pos_m, axis=1)
@@ -107,12 +108,21 @@ class TrackExpert:
         v_now = np.sqrt(v_bend**2 + 2.0 * p.brake_decel_mps2 * dist_m)
         return float(max(v_now.min(), p.min_speed_mps))
 
+    @property
+    def tile_index(self) -> int:
+        """The centre-line tile nearest the car at the last `act`."""
+        return self._index
+
     def act(self, pos_m: np.ndarray, angle_rad: float, vel_mps: np.ndarray,
-            yaw_rate_radps: float) -> int:
-        """Class label for the car's hull position [2], angle, velocity [2] and yaw rate."""
+            yaw_rate_radps: float, assumed_speed_mps: float | None = None) -> int:
+        """Class label for the car's hull position [2], angle, velocity [2] and yaw rate.
+
+        `assumed_speed_mps` replaces the measured speed in the look-ahead and the pedals (the
+        speed-blind check in carracing_speed_blind.py); None uses the velocity's norm.
+        """
         p = self.params
-        self._index = self._nearest(np.asarray(pos_m, dtype=np.float64))
-        speed = float(np.hypot(*vel_mps))
+        self._index = self.nearest_tile(np.asarray(pos_m, dtype=np.float64))
+        speed = float(np.hypot(*vel_mps)) if assumed_speed_mps is None else assumed_speed_mps
         lookahead = p.lookahead_m + p.lookahead_per_mps_s * speed
         target = self._xy_m[(self._index + max(1, round(lookahead / self._step_m)))
                             % len(self._xy_m)]
@@ -131,8 +141,8 @@ class TrackExpert:
             return BRAKE
         return ACCELERATE if speed < v_target else COAST
 
-    def act_env(self, env) -> int:
+    def act_env(self, env, assumed_speed_mps: float | None = None) -> int:
         """Class label from a CarRacing env's hull state (`env` may be wrapped)."""
         hull = env.unwrapped.car.hull
         return self.act(np.array(hull.position), float(hull.angle), np.array(hull.linearVelocity),
-                        float(hull.angularVelocity))
+                        float(hull.angularVelocity), assumed_speed_mps)
