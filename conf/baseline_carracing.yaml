@@ -24,6 +24,9 @@ train:
   batch_size: 64
   seed: 0
   init_checkpoint: null  # a checkpoint to continue training from (warm start); null: from scratch
+  # Not the baseline: true crops the frame from the bottom, keeping the status bar (speed) and
+  # losing the 12 farthest rows ahead, to measure what the missing speed costs (README, session 5).
+  keep_status_bar: false
   checkpoint: data/carracing/bc.pt
 
 # DAgger: the clone drives new tracks (the expert's key played with chance beta per step), the

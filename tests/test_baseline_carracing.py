@@ -110,6 +110,16 @@ def test_preprocessing_pads_crops_and_scales():
         preprocess_frames(np.zeros((96, 96, 3), dtype=np.uint8))
 
 
+def test_status_bar_experiment_crops_from_the_bottom():
+    frames = np.zeros((1, 96, 96, 3), dtype=np.uint8)
+    frames[0, 90, 10] = 255  # in the status bar (rows 84..95): the speed bar's place
+    frames[0, 5, 10] = 255  # far ahead, in the 12 top rows the experiment gives up
+    baseline = preprocess_frames(frames)
+    kept = preprocess_frames(frames, keep_status_bar=True)
+    assert baseline[0, 0, 5, 4] == 1.0 and baseline.sum() == 1.0
+    assert kept[0, 0, 90 - 12, 4] == 1.0 and kept.sum() == 1.0
+
+
 def test_network_shapes_and_layers():
     net = BCNet().eval()
     assert net(torch.zeros(5, 1, 84, 84)).shape == (5, NUM_CLASSES)
@@ -211,6 +221,7 @@ def test_train_command_writes_a_loadable_checkpoint(tmp_path):
     assert meta["braking_repeat"] == cfg.train.braking_repeat
     assert meta["init_checkpoint"] is None
     assert load_checkpoint(warm)[1]["init_checkpoint"] == str(ckpt)
+    assert meta["keep_status_bar"] is False
     assert model(torch.zeros(2, 1, 84, 84)).shape == (2, NUM_CLASSES)
     from omegaconf.errors import MissingMandatoryValue
 
@@ -314,3 +325,22 @@ def test_speed_blind_expert_drives_a_recorded_profile():
     assert blind.tiles_visited >= 0.8 * expert_run.tiles_visited
     # A driver that believes it is always far too fast brakes throughout and gets nowhere.
     assert stopped.tiles_visited < 0.2 * expert_run.tiles_visited
+
+
+def test_checkpoint_driver_preprocesses_as_the_clone_was_trained(tmp_path, monkeypatch):
+    from chauffeurnet.baselines import carracing_play
+    from chauffeurnet.baselines.trainer import save_checkpoint
+
+    seen = []
+    real = carracing_play.preprocess_frames
+    monkeypatch.setattr(
+        carracing_play, "preprocess_frames", lambda f, keep: seen.append(keep) or real(f, keep)
+    )
+    frame = np.zeros((96, 96, 3), dtype=np.uint8)
+    for keep in (True, False):
+        save_checkpoint(tmp_path / "c.pt", BCNet(), {"keep_status_bar": keep})
+        label = carracing_play.checkpoint_driver(tmp_path / "c.pt")(None, frame)
+        assert 0 <= label < NUM_CLASSES
+    save_checkpoint(tmp_path / "old.pt", BCNet(), {})  # written before the experiment existed
+    carracing_play.checkpoint_driver(tmp_path / "old.pt")(None, frame)
+    assert seen == [True, False, False]

@@ -51,6 +51,7 @@ def run(cfg: DictConfig) -> dict:
             batch_size=t.batch_size,
             seed=t.seed,
             init_checkpoint=_path(t.init_checkpoint),
+            keep_status_bar=t.keep_status_bar,
             progress=cfg.progress,
         )
     if cfg.command == "dagger":
@@ -70,7 +71,12 @@ def run(cfg: DictConfig) -> dict:
             max_steps=d.max_steps,
         )
         options = dagger.TrainOptions(
-            d.accelerate_drop, d.braking_repeat, t.train_fraction, t.batch_size, t.seed
+            d.accelerate_drop,
+            d.braking_repeat,
+            t.train_fraction,
+            t.batch_size,
+            t.seed,
+            t.keep_status_bar,
         )
         held_out = range(e.base_seed, e.base_seed + e.episodes)
         return dagger.run_dagger(settings, options, held_out, progress=cfg.progress)

@@ -27,7 +27,7 @@ from chauffeurnet.baselines.carracing_pipeline import train_from_file
 from chauffeurnet.baselines.carracing_play import (
     Driver,
     EpisodeResult,
-    clone_driver,
+    checkpoint_driver,
     expert_driver,
     make_env,
     print_episode,
@@ -35,7 +35,6 @@ from chauffeurnet.baselines.carracing_play import (
     summarize,
 )
 from chauffeurnet.baselines.demo_file import load_demonstrations, save_demonstrations
-from chauffeurnet.baselines.trainer import load_checkpoint
 
 STATE_FILE = "state.json"
 
@@ -85,6 +84,7 @@ class TrainOptions:
     train_fraction: float
     batch_size: int
     seed: int  # iteration i trains with seed + i
+    keep_status_bar: bool = False  # preprocess.py's speed-bar experiment
 
 
 def beta_schedule(iteration: int, initial: float, decay: float) -> float:
@@ -186,7 +186,7 @@ def run_dagger(
         if progress:
             print(f"DAgger iteration {i}/{s.iterations}: beta {beta:.3f}", flush=True)
         t0 = time.perf_counter()
-        clone = clone_driver(load_checkpoint(state["checkpoint"])[0])
+        clone = checkpoint_driver(state["checkpoint"])
         results = labelled_rollouts(clone, s.seeds(i), beta, s.max_steps, progress)
         frames = np.concatenate([r.frames for r in results])
         actions = np.concatenate([r.actions for r in results])
@@ -204,6 +204,7 @@ def run_dagger(
             batch_size=train.batch_size,
             seed=train.seed + i,
             init_checkpoint=state["checkpoint"] if s.warm_start else None,
+            keep_status_bar=train.keep_status_bar,
             progress=progress,
         )
         _copy_atomic(ckpt, Path(s.checkpoint))

@@ -106,10 +106,12 @@ def run_lengths(mask: np.ndarray) -> np.ndarray:
 
 
 @torch.no_grad()
-def clone_probs(model: BCNet, frames: np.ndarray) -> np.ndarray:
+def clone_probs(model: BCNet, frames: np.ndarray, keep_status_bar: bool = False) -> np.ndarray:
     """Softmax [T, 7] of the clone on frames [T, 96, 96, 3]."""
     out = [
-        torch.softmax(model(torch.from_numpy(preprocess_frames(frames[i : i + 256]))), 1)
+        torch.softmax(
+            model(torch.from_numpy(preprocess_frames(frames[i : i + 256], keep_status_bar))), 1
+        )
         for i in range(0, len(frames), 256)
     ]
     return torch.cat(out).numpy()
@@ -226,12 +228,12 @@ def expert_bend_stats(params: ExpertParams, seeds: list[int]) -> dict:
     }
 
 
-def clone_drive_stats(model: BCNet, seeds: list[int]) -> dict:
+def clone_drive_stats(model: BCNet, seeds: list[int], keep_status_bar: bool = False) -> dict:
     """The clone's rewards on `seeds` (the evaluate command's episodes) with per-track logs:
     steps off the road, steps stopped, share of braking keys, median speed."""
     rows = []
     for seed in seeds:
-        log = drive_logged(clone_driver(model), seed)
+        log = drive_logged(clone_driver(model, keep_status_bar), seed)
         row = {
             "seed": seed,
             "reward": round(log.reward, 1),
@@ -259,12 +261,13 @@ def main(argv: list[str]) -> None:
     if argv[0] == "expert":  # expert NAME=VALUE,... SEED ...
         print(argv[1], expert_bend_stats(_params(argv[1]), [int(s) for s in argv[2:]]))
         return
-    model = load_checkpoint(argv[0])[0]
+    model, meta = load_checkpoint(argv[0])
+    keep_status_bar = bool(meta.get("keep_status_bar", False))
     for seed in (int(s) for s in argv[1:]):
         expert = drive_logged(expert_driver(), seed)
         curvature = track_curvature(seed)
-        probs = clone_probs(model, expert.frames)
-        clone = drive_logged(clone_driver(model), seed)
+        probs = clone_probs(model, expert.frames, keep_status_bar)
+        clone = drive_logged(clone_driver(model, keep_status_bar), seed)
         braking = float(np.isin(clone.label, BRAKING_CLASSES).mean())
         print(f"seed {seed}: expert {expert.reward:.1f}, clone {clone.reward:.1f} "
               f"(brakes {braking:.1%} of steps)")

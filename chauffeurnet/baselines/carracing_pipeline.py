@@ -11,7 +11,7 @@ from chauffeurnet.baselines.actions import CLASS_NAMES, NUM_CLASSES, action_to_c
 from chauffeurnet.baselines.carracing_play import (
     EpisodeResult,
     KeyNoise,
-    clone_driver,
+    checkpoint_driver,
     expert_driver,
     make_env,
     print_episode,
@@ -66,7 +66,12 @@ def collect_demonstrations(
 
 
 def read_training_set(
-    path: str | Path, accelerate_drop: float, braking_repeat: int, train_fraction: float, seed: int
+    path: str | Path,
+    accelerate_drop: float,
+    braking_repeat: int,
+    train_fraction: float,
+    seed: int,
+    keep_status_bar: bool = False,
 ):
     """(train frames, train labels, val frames, val labels, class counts before balancing)."""
     frames, actions = load_demonstrations(path)
@@ -74,7 +79,7 @@ def read_training_set(
     counts = np.bincount(labels, minlength=NUM_CLASSES)
     idx = balance_classes(labels, accelerate_drop, braking_repeat, np.random.default_rng(seed))
     train_idx, val_idx = split_in_time(len(idx), train_fraction)
-    x = preprocess_frames(frames)  # [T, 1, 84, 84]: once per frame, before the repeats
+    x = preprocess_frames(frames, keep_status_bar)  # [T, 1, 84, 84]: once, before repeats
     return (
         x[idx[train_idx]],
         labels[idx[train_idx]],
@@ -95,13 +100,15 @@ def train_from_file(
     batch_size: int,
     seed: int,
     init_checkpoint: str | Path | None = None,
+    keep_status_bar: bool = False,
     progress: bool = True,
 ) -> dict:
     """Trains the classifier on a demonstration file and writes a checkpoint; with
-    `init_checkpoint` it starts from those weights (DAgger's warm start), else from scratch."""
+    `init_checkpoint` it starts from those weights (DAgger's warm start), else from scratch.
+    `keep_status_bar` is the speed-bar experiment of preprocess.py, recorded in the checkpoint."""
     t0 = time.perf_counter()
     xt, yt, xv, yv, counts = read_training_set(
-        data_path, accelerate_drop, braking_repeat, train_fraction, seed
+        data_path, accelerate_drop, braking_repeat, train_fraction, seed, keep_status_bar
     )
     if progress:
         print(
@@ -122,6 +129,7 @@ def train_from_file(
         "epochs": epochs,
         "batch_size": batch_size,
         "seed": seed,
+        "keep_status_bar": keep_status_bar,
         "class_counts": counts.tolist(),
         "history": [vars(s) for s in result.history],
     }
@@ -149,7 +157,7 @@ def evaluate(
     if driver_name == "clone":
         if checkpoint_path is None:
             raise ValueError("evaluate.checkpoint is needed for driver=clone")
-        driver = clone_driver(load_checkpoint(checkpoint_path)[0])
+        driver = checkpoint_driver(checkpoint_path)
     elif driver_name == "expert":
         driver = expert_driver()
     else:

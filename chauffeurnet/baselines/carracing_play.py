@@ -18,6 +18,7 @@ from chauffeurnet.baselines.actions import ACCELERATE, CLASS_ACTIONS, LEFT, RIGH
 from chauffeurnet.baselines.carracing_expert import ExpertParams, TrackExpert
 from chauffeurnet.baselines.network import BCNet
 from chauffeurnet.baselines.preprocess import preprocess_frames
+from chauffeurnet.baselines.trainer import load_checkpoint
 
 ENV_ID = "CarRacing-v3"
 ENV_FPS = 50  # CarRacing's simulation steps per second
@@ -68,17 +69,23 @@ def expert_driver(params: ExpertParams | None = None) -> Driver:
     return drive
 
 
-def clone_driver(model: BCNet) -> Driver:
+def clone_driver(model: BCNet, keep_status_bar: bool = False) -> Driver:
     """The trained classifier as a Driver: preprocess, softmax, arg-max."""
     model.eval()
 
     @torch.no_grad()
     def drive(env: gym.Env, frame: np.ndarray) -> int:
-        x = torch.from_numpy(preprocess_frames(frame[None]))  # [1, 1, 84, 84]
+        x = torch.from_numpy(preprocess_frames(frame[None], keep_status_bar))  # [1, 1, 84, 84]
         probs = torch.softmax(model(x), dim=1)  # [1, 7]
         return int(probs.argmax(1))
 
     return drive
+
+
+def checkpoint_driver(path: str | Path) -> Driver:
+    """The clone in a checkpoint, preprocessing frames as it was trained to see them."""
+    model, meta = load_checkpoint(path)
+    return clone_driver(model, bool(meta.get("keep_status_bar", False)))
 
 
 class KeyNoise:
