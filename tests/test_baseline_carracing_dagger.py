@@ -196,3 +196,11 @@ def test_dagger_refuses_held_out_seeds_and_changed_settings(init_files):
     )
     with pytest.raises(ValueError, match="other settings"):
         run(cfg)
+
+
+def test_dagger_keeps_the_crop_of_the_clone_it_continues(init_files):
+    torch.manual_seed(0)
+    save_checkpoint(init_files / "init.pt", BCNet(), {"keep_status_bar": True})
+    _tiny_run(init_files, "bar", iterations=1)
+    _, meta = load_checkpoint(init_files / "bar" / "latest.pt")
+    assert meta["keep_status_bar"] is True

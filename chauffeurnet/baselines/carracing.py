@@ -71,12 +71,7 @@ def run(cfg: DictConfig) -> dict:
             max_steps=d.max_steps,
         )
         options = dagger.TrainOptions(
-            d.accelerate_drop,
-            d.braking_repeat,
-            t.train_fraction,
-            t.batch_size,
-            t.seed,
-            t.keep_status_bar,
+            d.accelerate_drop, d.braking_repeat, t.train_fraction, t.batch_size, t.seed
         )
         held_out = range(e.base_seed, e.base_seed + e.episodes)
         return dagger.run_dagger(settings, options, held_out, progress=cfg.progress)

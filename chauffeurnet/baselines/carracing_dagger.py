@@ -27,8 +27,9 @@ from chauffeurnet.baselines.carracing_pipeline import train_from_file
 from chauffeurnet.baselines.carracing_play import (
     Driver,
     EpisodeResult,
-    checkpoint_driver,
+    clone_driver,
     expert_driver,
+    load_clone,
     make_env,
     print_episode,
     run_episode,
@@ -84,7 +85,6 @@ class TrainOptions:
     train_fraction: float
     batch_size: int
     seed: int  # iteration i trains with seed + i
-    keep_status_bar: bool = False  # preprocess.py's speed-bar experiment
 
 
 def beta_schedule(iteration: int, initial: float, decay: float) -> float:
@@ -186,7 +186,9 @@ def run_dagger(
         if progress:
             print(f"DAgger iteration {i}/{s.iterations}: beta {beta:.3f}", flush=True)
         t0 = time.perf_counter()
-        clone = checkpoint_driver(state["checkpoint"])
+        # Each iteration keeps the crop of the clone it continues (preprocess.py's status bar).
+        model, keep_status_bar = load_clone(state["checkpoint"])
+        clone = clone_driver(model, keep_status_bar)
         results = labelled_rollouts(clone, s.seeds(i), beta, s.max_steps, progress)
         frames = np.concatenate([r.frames for r in results])
         actions = np.concatenate([r.actions for r in results])
@@ -204,7 +206,7 @@ def run_dagger(
             batch_size=train.batch_size,
             seed=train.seed + i,
             init_checkpoint=state["checkpoint"] if s.warm_start else None,
-            keep_status_bar=train.keep_status_bar,
+            keep_status_bar=keep_status_bar,
             progress=progress,
         )
         _copy_atomic(ckpt, Path(s.checkpoint))

@@ -29,10 +29,15 @@ from chauffeurnet.baselines.actions import (
     class_to_action,
 )
 from chauffeurnet.baselines.carracing_expert import ExpertParams, signed_curvature_inv_m
-from chauffeurnet.baselines.carracing_play import Driver, clone_driver, expert_driver, make_env
+from chauffeurnet.baselines.carracing_play import (
+    Driver,
+    clone_driver,
+    expert_driver,
+    load_clone,
+    make_env,
+)
 from chauffeurnet.baselines.network import BCNet
 from chauffeurnet.baselines.preprocess import preprocess_frames
-from chauffeurnet.baselines.trainer import load_checkpoint
 
 ROAD_HALF_WIDTH_M = 40 / 6.0  # CarRacing's TRACK_WIDTH (half the road's width)
 DUTY_WINDOW_STEPS = 25  # centred window for a steering duty cycle (0.5 s)
@@ -261,8 +266,7 @@ def main(argv: list[str]) -> None:
     if argv[0] == "expert":  # expert NAME=VALUE,... SEED ...
         print(argv[1], expert_bend_stats(_params(argv[1]), [int(s) for s in argv[2:]]))
         return
-    model, meta = load_checkpoint(argv[0])
-    keep_status_bar = bool(meta.get("keep_status_bar", False))
+    model, keep_status_bar = load_clone(argv[0])
     for seed in (int(s) for s in argv[1:]):
         expert = drive_logged(expert_driver(), seed)
         curvature = track_curvature(seed)

@@ -74,6 +74,7 @@ class TrackExpert:
         self._curvature_inv_m = np.zeros(0)
         self._step_m = 1.0
         self._index = 0
+        self._track: object = None  # the list last read, to tell a new episode's
 
     def reset(self, track: list[tuple[float, float, float, float]]) -> None:
         """Reads the centre line of a freshly reset env's `unwrapped.track`."""
@@ -86,6 +87,13 @@ class TrackExpert:
         self._curvature_inv_m = np.abs(  # [N] 1/m, either way
             signed_curvature_inv_m(self._xy_m, self.params.curvature_window))
         self._index = 0
+        self._track = track
+
+    def reset_if_new(self, track: list[tuple[float, float, float, float]]) -> None:
+        """`reset` unless `track` is the list read last: a driver is handed the env's track at
+        every step, and a new episode's is a new list."""
+        if track is not self._track:
+            self.reset(track)
 
     def nearest_tile(self, pos_m: np.ndarray) -> int:
         """The centre-line tile nearest `pos_m` [2], searched near the last one first."""

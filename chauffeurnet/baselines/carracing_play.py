@@ -57,13 +57,9 @@ def expert_driver(params: ExpertParams | None = None) -> Driver:
     """The scripted expert as a Driver (it re-reads the track when a new episode starts);
     `params` None is the default expert."""
     expert = TrackExpert(params)
-    seen: dict[str, object] = {"track": None}
 
     def drive(env: gym.Env, frame: np.ndarray) -> int:
-        track = env.unwrapped.track
-        if seen["track"] is not track:
-            expert.reset(track)
-            seen["track"] = track
+        expert.reset_if_new(env.unwrapped.track)
         return expert.act_env(env)
 
     return drive
@@ -82,10 +78,16 @@ def clone_driver(model: BCNet, keep_status_bar: bool = False) -> Driver:
     return drive
 
 
+def load_clone(path: str | Path) -> tuple[BCNet, bool]:
+    """A checkpoint's clone and whether it was trained to see the status bar (checkpoints
+    written before the experiment existed were not)."""
+    model, meta = load_checkpoint(path)
+    return model, bool(meta.get("keep_status_bar", False))
+
+
 def checkpoint_driver(path: str | Path) -> Driver:
     """The clone in a checkpoint, preprocessing frames as it was trained to see them."""
-    model, meta = load_checkpoint(path)
-    return clone_driver(model, bool(meta.get("keep_status_bar", False)))
+    return clone_driver(*load_clone(path))
 
 
 class KeyNoise:

@@ -16,7 +16,6 @@ only infer from the view, yet a deviation from the profile is never corrected.
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
@@ -39,26 +38,14 @@ def speed_profile_by_tile(tiles: np.ndarray, speeds_mps: np.ndarray, n_tiles: in
     return np.interp(idx, idx[seen], total[seen] / count[seen], period=n_tiles)
 
 
-@dataclass
-class _TrackState:
-    track: object = None
-
-
-def _expert_on_track(expert: TrackExpert, state: _TrackState, env: gym.Env) -> None:
-    track = env.unwrapped.track
-    if state.track is not track:  # a new episode: read its centre line
-        expert.reset(track)
-        state.track = track
-
-
 def record_speed_profile(env: gym.Env, seed: int,
                          params: ExpertParams | None = None) -> tuple[EpisodeResult, np.ndarray]:
     """The expert's drive of track `seed` and its speed profile [n_tiles] m/s."""
-    expert, state = TrackExpert(params), _TrackState()
+    expert = TrackExpert(params)
     tiles, speeds = [], []
 
     def drive(env: gym.Env, frame: np.ndarray) -> int:
-        _expert_on_track(expert, state, env)
+        expert.reset_if_new(env.unwrapped.track)
         label = expert.act_env(env)
         tiles.append(expert.tile_index)
         speeds.append(float(np.hypot(*env.unwrapped.car.hull.linearVelocity)))
@@ -70,10 +57,10 @@ def record_speed_profile(env: gym.Env, seed: int,
 
 def speed_blind_driver(profile_mps: np.ndarray, params: ExpertParams | None = None) -> Driver:
     """The expert with `profile_mps[tile]` in place of its measured speed."""
-    expert, state = TrackExpert(params), _TrackState()
+    expert = TrackExpert(params)
 
     def drive(env: gym.Env, frame: np.ndarray) -> int:
-        _expert_on_track(expert, state, env)
+        expert.reset_if_new(env.unwrapped.track)
         hull = env.unwrapped.car.hull
         # The tile is found first, from the position alone, to look up the assumed speed.
         tile = expert.nearest_tile(np.array(hull.position))
