@@ -184,7 +184,7 @@ def test_a_stage_that_needs_a_checkpoint_names_the_way_to_get_one(tmp_path):
 def test_the_commands_compose_with_the_project_configs(tmp_path):
     opts = StudyOptions(tmp_path, train_jobs=2, train_args=("batch_size=8",),
                         eval_args=("+rollout.controller.min_lookahead_m=2.0",
-                                   "m4:+rollout.controller.lookahead_time_s=0.6"))
+                                   "m4:+rollout.controller.min_speed_mps=1.0"))
     train = stages.train_command(opts, ["m0", "m3"])
     overrides = train[train.index("-m", 3) + 1:]
     overrides[0] = "experiment=m3"  # one job of the sweep
@@ -193,19 +193,23 @@ def test_the_commands_compose_with_the_project_configs(tmp_path):
         assert cfg.out_dir == str(tmp_path / "runs" / "m3") and cfg.resume is True
         assert cfg.data.dir == str(tmp_path / "data") and cfg.precision == "bf16"
         assert cfg.batch_size == 8 and cfg.hydra.launcher.n_jobs == 2
+        assert cfg.data.perturbed_imitation_weight == 1.0 and cfg.ema_decay == 0.998
+        assert cfg.snapshot_every == 1500 and cfg.steps == 12000
         evaluate = stages.evaluate_command(opts, "expert", PAPER_SCENARIOS, 20, tmp_path / "e")
         cfg = compose("evaluate", overrides=evaluate[3:])
         assert list(cfg.scenarios) == list(PAPER_SCENARIOS) and cfg.compare_to_expert is False
         assert not cfg.rollout.get("controller")  # a reference runs as it is
-        for model, lookahead in (("m4", 0.6), ("m0", None)):  # the prefixed one: M4's only
+        for model, lookahead, min_speed in (("m4", 0.6, 1.0), ("m0", None, None)):
             evaluate = stages.evaluate_command(opts, f"runs/{model}/best.pt", PAPER_SCENARIOS,
                                                20, tmp_path / "e", model=model)
             cfg = compose("evaluate", overrides=evaluate[3:])
             assert cfg.rollout.controller.min_lookahead_m == 2.0 and cfg.compare_to_expert
-            assert cfg.rollout.controller.get("lookahead_time_s") == lookahead
+            assert cfg.rollout.controller.get("lookahead_time_s") == lookahead  # M4's only
+            assert cfg.rollout.controller.get("min_speed_mps") == min_speed  # the prefixed one
         cfg = compose("collect", overrides=stages.collect_command(opts)[3:],
                       return_hydra_config=True)
-        assert cfg.episodes == 160 and cfg.out_dir == str(tmp_path / "data")
+        assert cfg.episodes == 448 and cfg.out_dir == str(tmp_path / "data")
+        assert dict(cfg.mix) == stages.STUDY_MIX
 
 
 def test_study_json_is_replaced_atomically(tmp_path, monkeypatch):

@@ -283,6 +283,11 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
     add("--data-workers", type=int, default=d.data_workers, help="loader processes per job")
     add("--device", default=d.device, help="training device: cpu | cuda | cuda:N | auto")
     add("--seed", type=int, default=d.seed, help="training seed (and split)")
+    add("--perturbed-weight", type=float, default=d.perturbed_imitation_weight,
+        help="imitation weight of the perturbed examples (the paper's: 0.1)")
+    add("--ema-decay", type=float, default=d.ema_decay, help="weights' moving average (0: off)")
+    add("--snapshot-every", type=int, default=d.snapshot_every,
+        help="steps between kept snapshots (a multiple of --val-every)")
     add("--train-arg", nargs="+", action="extend", default=[], metavar="KEY=VALUE",
         help="any further Hydra override of every run, e.g. model=paper raster=paper")
     add = p.add_argument_group("closed loop").add_argument
@@ -293,6 +298,9 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
     add("--eval-arg", nargs="+", action="extend", default=[], metavar="[MODEL:]KEY=VALUE",
         help="any further Hydra override of every model's closed-loop run, or of one model's "
              "with a MODEL: prefix, e.g. m4:+rollout.controller.lookahead_time_s=0.6")
+    add("--lookahead", nargs="+", default=[f"{m}={s}" for m, s in d.lookahead_s],
+        metavar="MODEL=SECONDS", help="the tracking controller's look-ahead of these models "
+        "(the others: its default 0.4 s); replaces the default list")
     add("--eval-workers", type=int, default=d.eval_workers, help="processes")
     add("--eval-device", default=d.eval_device, help="cpu | cuda | cuda:N")
     add("--videos", type=int, default=d.videos, help="GIFs per scenario")
@@ -306,6 +314,15 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
         prefix, _, rest = arg.partition(":")
         if rest and "=" not in prefix and prefix not in MODELS:
             p.error(f"--eval-arg {arg!r}: unknown model {prefix!r}; models: {', '.join(MODELS)}")
+    lookahead = []
+    for value in a.lookahead:
+        model, _, seconds = value.partition("=")
+        if model not in MODELS:
+            p.error(f"--lookahead {value!r}: unknown model {model!r}; models: {', '.join(MODELS)}")
+        try:
+            lookahead.append((model, float(seconds)))
+        except ValueError:
+            p.error(f"--lookahead {value!r}: expected MODEL=SECONDS, e.g. m4=0.6")
     models = tuple(m for m in a.models.split(",") if m)
     if unknown := [m for m in models if m not in MODELS]:
         p.error(f"unknown model(s) {unknown}; models: {', '.join(MODELS)}")
@@ -315,6 +332,8 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
         val_every=a.val_every, val_batches=a.val_batches, batch_size=a.batch_size,
         threads=a.threads, precision=a.precision, train_jobs=a.train_jobs,
         data_workers=a.data_workers, device=a.device, seed=a.seed,
+        perturbed_imitation_weight=a.perturbed_weight, ema_decay=a.ema_decay or None,
+        snapshot_every=a.snapshot_every, lookahead_s=tuple(lookahead),
         train_args=tuple(a.train_arg), eval_args=tuple(a.eval_arg),
         eval_episodes=a.eval_episodes, rest_episodes=a.rest_episodes,
         eval_workers=a.eval_workers, eval_device=a.eval_device, videos=a.videos,

@@ -21,6 +21,12 @@ REST_SCENARIOS = tuple(s for s in SCENARIOS if s not in PAPER_SCENARIOS)
 # The fastest training setting on the 2-core CPU (README, Train): threads that spin while
 # waiting would steal the data-loader worker's core.
 TRAIN_ENV = {"OMP_WAIT_POLICY": "PASSIVE"}
+# The study's scenario mix (ours: the paper trains on 30 million real-world examples). Against
+# conf/collect.yaml's it has 4x the nudge and 4x the recovery episodes, the proportions of
+# data/ablation_v5, on which the qualifying M4s were trained (README, Results): the nudge's
+# waits behind the parked car and the curved recovery road are where models fail.
+STUDY_MIX = {"highway": 1, "merge": 1, "roundabout": 1, "signalized-intersection": 2,
+             "curvy-road": 2, "nudge": 8, "slow-car": 2, "recovery": 4}
 
 
 @dataclass(frozen=True)
@@ -30,9 +36,9 @@ class StudyOptions:
     root: Path
     models: tuple[str, ...] = MODELS
     data_dir: Path | None = None  # None: the study's own data/ folder
-    episodes: int = 160  # expert episodes to collect (about 17.6 k frames, 8 MB)
+    episodes: int = 448  # expert episodes in STUDY_MIX (about 45 k frames)
     collect_workers: int = 2
-    steps: int = 4000
+    steps: int = 12000
     val_every: int = 500
     val_batches: int = 20
     batch_size: int = 16
@@ -42,6 +48,11 @@ class StudyOptions:
     data_workers: int = 1  # DataLoader workers per training job
     device: str = "cpu"  # of training: cpu | cuda | cuda:N | auto
     seed: int = 0
+    # The paper weights perturbed examples' imitation losses 1/10; at our compute 1.0 recovers
+    # more (experiments/results/m4_perturbed_weight/). M0 has no perturbed examples.
+    perturbed_imitation_weight: float = 1.0
+    ema_decay: float | None = 0.998  # plan and validate with the weights' moving average
+    snapshot_every: int = 1500  # kept snapshots/step_N.pt, the candidates of a closed-loop pick
     train_args: tuple[str, ...] = ()  # further Hydra overrides of every training run
     eval_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each of the paper's scenarios
     rest_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each other scenario
@@ -49,6 +60,9 @@ class StudyOptions:
     # "KEY=VALUE" for every model, "MODEL:KEY=VALUE" for one, e.g.
     # "m4:+rollout.controller.lookahead_time_s=0.6", the look-ahead M4 was tuned to
     eval_args: tuple[str, ...] = ()
+    # per model: the tracking controller's look-ahead, each model's own tuned on seeds 100..119
+    # (README, Results); a model not named keeps the controller's default 0.4 s
+    lookahead_s: tuple[tuple[str, float], ...] = (("m4", 0.6),)
     eval_workers: int = 2
     eval_device: str = "cpu"  # of the closed-loop planner: cpu | cuda | cuda:N
     videos: int = 1  # GIFs of the first seeds of each scenario
@@ -85,8 +99,9 @@ def collect_done(data_dir: Path, episodes: int) -> bool:
 
 
 def collect_command(opts: StudyOptions) -> list[str]:
-    return [sys.executable, "-m", "chauffeurnet.collect", f"episodes={opts.episodes}",
-            f"workers={opts.collect_workers}", f"out_dir={opts.data}",
+    mix = ",".join(f"{name}:{weight}" for name, weight in STUDY_MIX.items())
+    return [sys.executable, "-m", "chauffeurnet.collect", "~mix", f"+mix={{{mix}}}",
+            f"episodes={opts.episodes}", f"workers={opts.collect_workers}", f"out_dir={opts.data}",
             f"hydra.run.dir={opts.layout.logs('collect')}"]
 
 
@@ -112,6 +127,9 @@ def train_command(opts: StudyOptions, models: list[str]) -> list[str]:
                f"val_batches={opts.val_batches}", f"batch_size={opts.batch_size}",
                f"threads={opts.threads}", f"precision={opts.precision}",
                f"data.workers={opts.data_workers}", f"device={opts.device}", f"seed={opts.seed}",
+               f"data.perturbed_imitation_weight={opts.perturbed_imitation_weight}",
+               f"ema_decay={'null' if opts.ema_decay is None else opts.ema_decay}",
+               f"snapshot_every={opts.snapshot_every}", "progress=false",
                f"hydra.sweep.dir={opts.layout.multirun}"]
     if opts.train_jobs > 1:
         command += ["hydra/launcher=local", f"hydra.launcher.n_jobs={opts.train_jobs}"]
@@ -171,6 +189,9 @@ def evaluate_command(opts: StudyOptions, planner: str, scenarios: tuple[str, ...
     # Against the expert on the same seed: progress relative to it enters the score.
     compare = planner != "expert"
     model_args = model_eval_args(opts.eval_args, model)
+    lookahead = dict(opts.lookahead_s).get(model) if model else None
+    if lookahead is not None:  # "++": set whether or not an --eval-arg set it too
+        model_args = [*model_args, f"++rollout.controller.lookahead_time_s={lookahead}"]
     return [sys.executable, "-m", "chauffeurnet.evaluate", f"planner={planner}",
             f"scenarios=[{','.join(scenarios)}]", f"episodes={episodes}", "seed_offset=0",
             f"workers={opts.eval_workers}", f"videos={opts.videos}",
