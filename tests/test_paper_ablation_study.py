@@ -61,7 +61,7 @@ def never(*args):
     raise AssertionError(f"nothing should run, got {args}")
 
 
-WORK = ("collect", "train", "open_loop", "closed_loop")
+WORK = ("collect", "train", "pick", "open_loop", "closed_loop")
 
 
 def test_collect_is_done_by_a_complete_manifest(tmp_path):
@@ -259,3 +259,64 @@ def test_parse_args_given_results(tmp_path):
     assert opts.eval_args == ("m4:a=1", "b=x:y")
     with pytest.raises(SystemExit):  # a model prefix the study does not know
         parse_args(["--study", str(tmp_path), "--eval-arg", "m9:a=1"])
+
+
+def fake_snapshots(run_dir: Path, steps: list[int]) -> list[Path]:
+    (run_dir / "snapshots").mkdir(parents=True, exist_ok=True)
+    paths = [run_dir / "snapshots" / f"step_{s:06d}.pt" for s in steps]
+    for path, step in zip(paths, steps, strict=True):
+        torch.save({"model": {}, "config": {}, "step": step}, path)
+    return paths
+
+
+def fake_pick(pick_dir: Path, candidates: list[Path], picked: Path) -> None:
+    """pick.csv as experiments/pick_checkpoint.py writes it."""
+    pick_dir.mkdir(parents=True, exist_ok=True)
+    with (pick_dir / "pick.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, ["checkpoint", "step", "nudge", "recovery", "picked"])
+        writer.writeheader()
+        writer.writerows({"checkpoint": str(c), "step": 0, "nudge": 50.0, "recovery": 50.0,
+                          "picked": c == picked} for c in candidates)
+
+
+def test_the_pick_compares_the_last_snapshots_and_later_stages_use_its_choice(tmp_path):
+    opts = options(tmp_path)
+    finished_study(opts)
+    for model in MODELS:  # evaluated before the pick: must run again on the picked one
+        (opts.layout.closed_loop(model, "paper") / "summary.csv").unlink()
+    # numeric order, not the file names': step 10,500 is the last but one
+    snapshots = fake_snapshots(opts.layout.run_dir("m4"), [3000, 10500, 12000, 9000, 1500])
+    assert stages.pick_candidates(opts.layout.run_dir("m4"), 3) == [
+        snapshots[3], snapshots[1], snapshots[2]]
+    calls = []
+
+    def run(command, env):
+        calls.append(command)
+        if "pick_checkpoint.py" in command[1]:
+            candidates = [Path(c) for c in command[2:command.index("--scenarios")]]
+            fake_pick(opts.layout.pick("m4"), candidates, picked=candidates[1])
+
+    Study(opts, Given(), run_command=run, open_loop=never).run(("pick", "closed_loop"), ["t"])
+    pick, *evaluations = calls
+    assert pick[2:5] == [str(p) for p in (snapshots[3], snapshots[1], snapshots[2])]
+    assert "--lookahead-s=0.6" in pick  # M4's own look-ahead; the seeds clear of 0..19
+    assert pick[pick.index("--seed-offset") + 1] == "100"
+    assert f"planner={snapshots[1]}" in evaluations[-1]  # M4 plays its pick
+    assert f"planner={opts.layout.run_dir('m0') / 'best.pt'}" in evaluations[0]  # no snapshots
+    assert stages.pick_done(opts.layout.pick("m4"), stages.pick_candidates(
+        opts.layout.run_dir("m4"), 3))
+    fake_snapshots(opts.layout.run_dir("m4"), [13500])  # trained further: pick again
+    assert not stages.pick_done(opts.layout.pick("m4"), stages.pick_candidates(
+        opts.layout.run_dir("m4"), 3))
+
+
+def test_a_given_run_is_not_picked_from(tmp_path):
+    opts = options(tmp_path / "study")
+    finished_study(opts)
+    fake_snapshots(tmp_path / "by_hand", [1000, 2000])
+    own = fake_snapshots(opts.layout.run_dir("m2"), [1000, 2000])
+    fake_pick(opts.layout.pick("m2"), own, picked=own[0])  # of the study's own run, earlier
+    study = Study(opts, Given(runs={"m2": tmp_path / "by_hand"}), run_command=never,
+                  open_loop=never)
+    study.run(("pick",), ["t"])
+    assert study.sources["m2"].checkpoint == tmp_path / "by_hand" / "best.pt"

@@ -4,6 +4,7 @@
     STUDY/data/                          collected expert episodes (manifest.json)
     STUDY/runs/m0 .. m4/                 training runs: metrics.csv, best.pt, last.pt
     STUDY/multirun/                      Hydra's sweep folder (configs and logs per job)
+    STUDY/pick/m0 .. m4/                 the closed-loop pick of each run's checkpoint (pick.csv)
     STUDY/open_loop/m0.json ..           open-loop metrics (the Figure 8 data)
     STUDY/closed_loop/m0/paper, /rest    closed-loop suites: the paper's three scenarios, the rest
     STUDY/closed_loop/expert, ...        the reference planners, when the study evaluates them
@@ -12,6 +13,7 @@
 
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -60,6 +62,9 @@ class StudyLayout:
     def run_dir(self, model: str) -> Path:
         return self.runs / model
 
+    def pick(self, model: str) -> Path:
+        return self.root / "pick" / model
+
     def open_loop(self, model: str) -> Path:
         return self.root / "open_loop" / f"{model}.json"
 
@@ -78,6 +83,7 @@ class ModelSources:
     open_loop_json: Path
     closed_loop_dirs: list[Path]
     given: set[str] = field(default_factory=set)  # of "run", "open_loop", "closed_loop"
+    pick_csv: Path | None = None  # the closed-loop pick that chose ``checkpoint``, if one did
 
 
 def checkpoint_and_metrics(path: Path) -> tuple[Path, Path | None]:
@@ -89,19 +95,37 @@ def checkpoint_and_metrics(path: Path) -> tuple[Path, Path | None]:
     return path, metrics if metrics.exists() else None
 
 
+def pick_rows(pick_dir: Path) -> list[dict[str, str]]:
+    """The rows of pick_dir/pick.csv (experiments/pick_checkpoint.py's), none before a pick."""
+    try:
+        with (pick_dir / "pick.csv").open() as f:
+            return list(csv.DictReader(f))
+    except OSError:
+        return []
+
+
+def picked_checkpoint(pick_dir: Path) -> Path | None:
+    """The checkpoint pick.csv marks as picked, or None before a pick."""
+    picked = [r["checkpoint"] for r in pick_rows(pick_dir) if r.get("picked") == "True"]
+    return Path(picked[0]) if picked else None
+
+
 def model_sources(layout: StudyLayout, model: str, run: Path | None = None,
                   open_loop: Path | None = None,
                   closed_loop: list[Path] | None = None) -> ModelSources:
-    """The study's own files for ``model``, with any of them replaced by given ones."""
+    """The study's own files for ``model``, with any of them replaced by given ones. The
+    study's own checkpoint is the one its pick chose, else best.pt."""
     run_dir = layout.run_dir(model)
     checkpoint, metrics = (checkpoint_and_metrics(run) if run
                            else (run_dir / "best.pt", run_dir / "metrics.csv"))
+    picked = None if run else picked_checkpoint(layout.pick(model))
     given = {name for name, value in (("run", run), ("open_loop", open_loop),
                                       ("closed_loop", closed_loop)) if value}
     return ModelSources(
-        checkpoint=checkpoint,
+        checkpoint=picked or checkpoint,
         metrics_csv=metrics,
         open_loop_json=open_loop or layout.open_loop(model),
         closed_loop_dirs=list(closed_loop or [layout.closed_loop(model, p) for p in SUITE_PARTS]),
         given=given,
+        pick_csv=layout.pick(model) / "pick.csv" if picked else None,
     )

@@ -63,7 +63,7 @@ def _same_constant_velocity(open_loop: Mapping[str, Mapping[str, Mapping[str, fl
     return True
 
 
-def _models_section(models: Mapping[str, ModelSources]) -> list[str]:
+def _models_section(models: Mapping[str, ModelSources], out_dir: Path) -> list[str]:
     lines = ["| model | definition (Table 3) | checkpoint | steps logged | source |",
              "|---|---|---|---|---|"]
     for model in MODELS:
@@ -78,6 +78,8 @@ def _models_section(models: Mapping[str, ModelSources]) -> list[str]:
         given = [part.replace("_", " ") for part in ("run", "open_loop", "closed_loop")
                  if part in src.given]
         source = f"given: {', '.join(given)}" if given else "this study"
+        if src.pick_csv is not None:
+            checkpoint += f" ([picked]({_link(src.pick_csv, out_dir)}))"
         lines.append(f"| {model_title(model)} | {DEFINITIONS[model]} | {checkpoint} | "
                      f"{'—' if step is None else step} | {source} |")
     return lines
@@ -128,7 +130,10 @@ def build_report(out_dir: Path, models: Mapping[str, ModelSources],
              "ChauffeurNet's Table 3 models trained and evaluated as the paper's Figure 7 and "
              "Figure 8 do; the paper's numbers are the transcription in "
              "`experiments/paper_ablation/paper.py`.", "", "## Models", "",
-             *_models_section(models), "",
+             *_models_section(models, out_dir), "",
+             "A picked checkpoint won a closed-loop comparison of the run's last snapshots on "
+             "tuning seeds (its pick.csv); the others are best.pt, the lowest validation "
+             "loss.", "",
              "## Closed loop: the paper's Figure 7", "",
              (out_dir / "figure7.md").read_text(), "![Figure 7](figure7.png)", "",
              "Long format: [figure7.csv](figure7.csv).", "",

@@ -11,9 +11,15 @@ there, so the same command continues a study that was interrupted:
   train        M0..M4 in one Hydra multirun (`python -m chauffeurnet.train -m experiment=...
                resume=true`): only the models whose last.pt has not reached --steps; each
                continues from its last.pt. Done: last.pt at --steps and a best.pt.
-  open_loop    per model, chauffeurnet.training.open_loop.open_loop_metrics of best.pt on the
+  pick         per model, its last --pick-last snapshots (steps 9,000, 10,500, 12,000 at the
+               defaults) in closed loop on nudge and recovery seeds 100..119
+               (experiments/pick_checkpoint.py; the evaluation seeds are never used), and the
+               best one stands for the model from then on. Without two snapshots (or with
+               --pick-last 0) the model is best.pt, the lowest validation loss. Done:
+               pick/MODEL/pick.csv ranks the run's current candidates.
+  open_loop    per model, chauffeurnet.training.open_loop.open_loop_metrics of its checkpoint on the
                whole validation split, clean and perturbed (Figure 8). Done: open_loop/MODEL.json.
-  closed_loop  per model, `python -m chauffeurnet.evaluate` of best.pt on nudge, recovery and
+  closed_loop  per model, `python -m chauffeurnet.evaluate` of its checkpoint on nudge, recovery and
                slow car (seeds 0..19, Figure 7) and on the rest of the suite; with
                --evaluate-references also the expert and constant velocity; --eval-arg
                passes further overrides to the models' runs, all or one (e.g. M4's
@@ -64,7 +70,7 @@ from experiments.paper_ablation.layout import (
 from experiments.paper_ablation.paper import MODELS, PAPER_SCENARIOS
 from experiments.paper_ablation.record import REPO, StudyRecord
 
-STAGES = ("collect", "train", "open_loop", "closed_loop", "report")
+STAGES = ("collect", "train", "pick", "open_loop", "closed_loop", "report")
 Runner = Callable[[list[str], dict[str, str]], None]
 
 
@@ -109,12 +115,18 @@ class Study:
         self.run_command, self.open_loop_fn = run_command, open_loop
         self.record = StudyRecord(self.layout.record)
         # Every model is reported; the stages work on opts.models only.
-        self.sources: dict[str, ModelSources] = {
-            m: model_sources(self.layout, m, given.runs.get(m), given.open_loop.get(m),
-                             given.closed_loop.get(m)) for m in MODELS}
-        self.working = {m: self.sources[m] for m in opts.models}
+        self.given = given
+        self._find_sources()
         self.references = self._references(given.references)
         self.commands: list[str] = []
+
+    def _find_sources(self) -> None:
+        """Every model's files (the checkpoint: a pick's, once one has run)."""
+        g = self.given
+        self.sources: dict[str, ModelSources] = {
+            m: model_sources(self.layout, m, g.runs.get(m), g.open_loop.get(m),
+                             g.closed_loop.get(m)) for m in MODELS}
+        self.working = {m: self.sources[m] for m in self.opts.models}
 
     def _references(self, given: dict[str, list[Path]]) -> dict[str, list[Path]]:
         references = {name: [path] for name, path in COMMITTED_REFERENCES.items()}
@@ -164,6 +176,20 @@ class Study:
             raise RuntimeError(f"{', '.join(unfinished)} did not reach step {self.opts.steps}; "
                                f"their logs are under {self.layout.multirun}")
         return Stage("ran", f"trained {', '.join(todo)}")
+
+    def pick(self) -> Stage:
+        picked = []
+        for model, src in self.working.items():
+            candidates = st.pick_candidates(self.layout.run_dir(model), self.opts.pick_last)
+            if ("run" in src.given or len(candidates) < 2
+                    or st.pick_done(self.layout.pick(model), candidates)):
+                continue
+            self._execute(st.pick_command(self.opts, model, candidates))
+            picked.append(model)
+        self._find_sources()
+        if not picked:
+            return Stage("skipped", "every run picked, given, or without two snapshots")
+        return Stage("ran", f"picked {', '.join(picked)}")
 
     def _checkpoint(self, model: str) -> Path:
         checkpoint = self.sources[model].checkpoint
@@ -219,6 +245,8 @@ def seeds(opts: st.StudyOptions) -> dict[str, Any]:
     return {
         "collect_base_seed": int(collect_cfg.base_seed),
         "train_seed": opts.seed,  # also splits episodes into training and validation
+        "pick_seeds": (f"{opts.pick_seed_offset}..{opts.pick_seed_offset + opts.pick_episodes - 1}"
+                       f" of {', '.join(st.PICK_SCENARIOS)}" if opts.pick_last else "none"),
         "paper_scenario_seeds": f"0..{opts.eval_episodes - 1}",
         "rest_scenario_seeds": f"0..{opts.rest_episodes - 1}" if opts.rest_episodes else "none",
     }
@@ -302,6 +330,10 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
         metavar="MODEL=SECONDS", help="the tracking controller's look-ahead of these models "
         "(the others: its default 0.4 s); replaces the default list")
     add("--eval-workers", type=int, default=d.eval_workers, help="processes")
+    add("--pick-last", type=int, default=d.pick_last,
+        help="snapshots of each run the pick compares (0: no pick, use best.pt)")
+    add("--pick-episodes", type=int, default=d.pick_episodes,
+        help="tuning seeds per scenario of the pick")
     add("--eval-device", default=d.eval_device, help="cpu | cuda | cuda:N")
     add("--videos", type=int, default=d.videos, help="GIFs per scenario")
     add("--evaluate-references", action="store_true",
@@ -337,6 +369,7 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
         train_args=tuple(a.train_arg), eval_args=tuple(a.eval_arg),
         eval_episodes=a.eval_episodes, rest_episodes=a.rest_episodes,
         eval_workers=a.eval_workers, eval_device=a.eval_device, videos=a.videos,
+        pick_last=a.pick_last, pick_episodes=a.pick_episodes,
         evaluate_references=a.evaluate_references)
     given = Given(runs=_single(_pairs(a.runs, MODELS), "--runs"),
                   open_loop=_single(_pairs(a.open_loop, MODELS), "--open-loop"),

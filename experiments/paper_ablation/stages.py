@@ -14,10 +14,13 @@ from pathlib import Path
 
 from chauffeurnet.scenario_names import SCENARIOS
 from chauffeurnet.training.checkpoint import load_checkpoint
-from experiments.paper_ablation.layout import StudyLayout
+from experiments.paper_ablation.layout import StudyLayout, pick_rows
 from experiments.paper_ablation.paper import EPISODES_PER_SCENARIO, MODELS, PAPER_SCENARIOS
+from experiments.paper_ablation.record import REPO
 
 REST_SCENARIOS = tuple(s for s in SCENARIOS if s not in PAPER_SCENARIOS)
+# Where models differ: every model passes slow car (README, Results).
+PICK_SCENARIOS = ("nudge", "recovery")
 # The fastest training setting on the 2-core CPU (README, Train): threads that spin while
 # waiting would steal the data-loader worker's core.
 TRAIN_ENV = {"OMP_WAIT_POLICY": "PASSIVE"}
@@ -66,6 +69,11 @@ class StudyOptions:
     eval_workers: int = 2
     eval_device: str = "cpu"  # of the closed-loop planner: cpu | cuda | cuda:N
     videos: int = 1  # GIFs of the first seeds of each scenario
+    # the pick: the last pick_last snapshots of each run, in closed loop on nudge and recovery
+    # seeds pick_seed_offset.. (pick_episodes each), disjoint from the evaluation seeds
+    pick_last: int = 3  # 0: evaluate best.pt (the lowest validation loss) instead
+    pick_episodes: int = 20
+    pick_seed_offset: int = 100
     evaluate_references: bool = False  # also roll out the expert and constant velocity
 
     @property
@@ -136,6 +144,40 @@ def train_command(opts: StudyOptions, models: list[str]) -> list[str]:
     return [*command, *opts.train_args]
 
 
+# --- pick ------------------------------------------------------------------------------------
+
+def snapshot_step(path: Path) -> int:
+    """``snapshots/step_009000.pt`` -> 9000."""
+    return int(path.stem.removeprefix("step_"))
+
+
+def pick_candidates(run_dir: Path, last: int) -> list[Path]:
+    """The run's last ``last`` snapshots, earliest first."""
+    snapshots = sorted((run_dir / "snapshots").glob("step_*.pt"), key=snapshot_step)
+    return snapshots[-last:] if last > 0 else []
+
+
+def pick_done(pick_dir: Path, candidates: list[Path]) -> bool:
+    """pick.csv ranks exactly these candidates (a run trained further has new ones)."""
+    listed = sorted(Path(r["checkpoint"]).resolve() for r in pick_rows(pick_dir))
+    return bool(candidates) and listed == sorted(c.resolve() for c in candidates)
+
+
+def lookahead_args(opts: StudyOptions, model: str | None, option: str) -> list[str]:
+    """``option`` and ``model``'s own look-ahead, if it has one (else the controller's)."""
+    lookahead = dict(opts.lookahead_s).get(model) if model else None
+    return [] if lookahead is None else [f"{option}{lookahead}"]
+
+
+def pick_command(opts: StudyOptions, model: str, candidates: list[Path]) -> list[str]:
+    return [sys.executable, str(REPO / "experiments/pick_checkpoint.py"),
+            *map(str, candidates), "--scenarios", *PICK_SCENARIOS,
+            "--episodes", str(opts.pick_episodes), "--seed-offset", str(opts.pick_seed_offset),
+            "--evaluation-episodes", str(opts.eval_episodes), "--workers", str(opts.eval_workers),
+            "--out", str(opts.layout.pick(model)),
+            *lookahead_args(opts, model, "--lookahead-s=")]
+
+
 # --- open loop -------------------------------------------------------------------------------
 
 def open_loop_done(path: Path) -> bool:
@@ -188,10 +230,9 @@ def evaluate_command(opts: StudyOptions, planner: str, scenarios: tuple[str, ...
     apply), None for a reference planner."""
     # Against the expert on the same seed: progress relative to it enters the score.
     compare = planner != "expert"
-    model_args = model_eval_args(opts.eval_args, model)
-    lookahead = dict(opts.lookahead_s).get(model) if model else None
-    if lookahead is not None:  # "++": set whether or not an --eval-arg set it too
-        model_args = [*model_args, f"++rollout.controller.lookahead_time_s={lookahead}"]
+    # "++": set whether or not an --eval-arg set it too
+    model_args = [*model_eval_args(opts.eval_args, model),
+                  *lookahead_args(opts, model, "++rollout.controller.lookahead_time_s=")]
     return [sys.executable, "-m", "chauffeurnet.evaluate", f"planner={planner}",
             f"scenarios=[{','.join(scenarios)}]", f"episodes={episodes}", "seed_offset=0",
             f"workers={opts.eval_workers}", f"videos={opts.videos}",
