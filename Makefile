@@ -7,12 +7,12 @@ STAMP := $(VENV)/.installed
 
 .PHONY: install test test-fast lint demo demo-train bench clean-venv
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	# CPU build of torch from this disk; on a GPU machine install your CUDA torch first.
 	$(PY) -c "import torch" 2>/dev/null || $(PY) -m pip install -q torch==2.13.0
-	$(PY) -m pip install -q -e ".[dev,sweep]"
+	$(PY) -m pip install -q -e ".[dev,sweep,carracing]"
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -53,14 +53,14 @@ TRAIN_MIX = {"nudge": 4, "slow-car": 2, "recovery": 2, "curvy-road": 2,
 
 def train_demo_model(out_dir: Path, steps: int, episodes: int, workers: int) -> Path:
     """Collect ``episodes`` expert episodes and train M4 on them for ``steps`` steps (cpu preset,
-    bf16, one thread: the fastest setting measured on 2 cores); returns the run folder."""
+    one thread, bf16 where the CPU has it natively, else fp32); returns the run folder."""
     data_dir = out_dir / "train_episodes"
     collect(plan_jobs(TRAIN_MIX, episodes, TRAIN_SEED), data_dir, workers=workers)
     run_dir = out_dir / "train"
     with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
         cfg = compose("train", overrides=[
             "experiment=m4", f"data.dir={data_dir}", f"out_dir={run_dir}", f"steps={steps}",
-            f"val_every={max(steps // 5, 1)}", "threads=1", "precision=bf16", "resume=true"])
+            f"val_every={max(steps // 5, 1)}", "threads=1", "precision=auto", "resume=true"])
     run_training(cfg)
     return run_dir
 

@@ -23,7 +23,8 @@ init_from: null       # a checkpoint whose model weights start this run (fine-tu
 ema_decay: null       # e.g. 0.998: validate, plan and save the weights' moving average
 snapshot_every: null  # also keep snapshots/step_N.pt (weights only) every N steps (a multiple of val_every)
 threads: 0            # torch intra-op threads; 0 = torch's default
-precision: fp32       # fp32 | bf16 (autocast of the forward pass; losses stay fp32)
+precision: auto       # auto | fp32 | bf16 (autocast of the forward pass; losses stay fp32);
+                      # auto: bf16 where the device has it natively (AMX, AVX512-BF16, CUDA)
 progress: true
 experiment_name: default
 hydra:

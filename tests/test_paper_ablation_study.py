@@ -191,7 +191,7 @@ def test_the_commands_compose_with_the_project_configs(tmp_path):
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
         cfg = compose("train", overrides=overrides, return_hydra_config=True)
         assert cfg.out_dir == str(tmp_path / "runs" / "m3") and cfg.resume is True
-        assert cfg.data.dir == str(tmp_path / "data") and cfg.precision == "bf16"
+        assert cfg.data.dir == str(tmp_path / "data") and cfg.precision == "auto"
         assert cfg.batch_size == 8 and cfg.hydra.launcher.n_jobs == 2
         assert cfg.data.perturbed_imitation_weight == 1.0 and cfg.ema_decay == 0.998
         assert cfg.snapshot_every == 1500 and cfg.steps == 12000

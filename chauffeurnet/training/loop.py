@@ -37,7 +37,7 @@ from chauffeurnet.training.checkpoint import (
 from chauffeurnet.training.distributed import Runtime, init_runtime, shutdown
 from chauffeurnet.training.ema import WeightAverage
 from chauffeurnet.training.metrics import constant_velocity_px, waypoint_l2_px
-from chauffeurnet.training.precision import as_float, autocast
+from chauffeurnet.training.precision import as_float, autocast, resolve_precision
 from chauffeurnet.training.sampler import StepBatchSampler
 from rasterizer.frame import RasterConfig
 
@@ -211,6 +211,9 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     out_dir.mkdir(parents=True, exist_ok=True)
     config = OmegaConf.to_container(cfg, resolve=True)
     device = runtime.device
+    precision = resolve_precision(cfg.precision, device)
+    if runtime.is_main and precision != cfg.precision:
+        print(f"precision={cfg.precision}: {precision} on {device}", flush=True)
 
     torch.manual_seed(cfg.seed)
     w_env = float(cfg.loss.w_env)
@@ -308,7 +311,7 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         batch = _to_device(next(batches), device)
         # one generator per step (read-out jitter, imitation dropout): a resumed run draws alike
         generator = torch.Generator().manual_seed(int(cfg.seed) * 1_000_003 + step)
-        with autocast(device, cfg.precision):
+        with autocast(device, precision):
             out = net(batch["inputs"], target_waypoints_px=batch["waypoints_px"], heads=heads,
                       generator=generator)
         loss, terms = total_loss(

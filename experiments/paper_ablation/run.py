@@ -305,7 +305,8 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
     add("--val-batches", type=int, default=d.val_batches, help="batches per validation")
     add("--batch-size", type=int, default=d.batch_size, help="samples per step")
     add("--threads", type=int, default=d.threads, help="torch threads per training job")
-    add("--precision", choices=("fp32", "bf16"), default=d.precision, help="autocast")
+    add("--precision", choices=("auto", "fp32", "bf16"), default=d.precision,
+        help="autocast (auto: bf16 where the device has it natively)")
     add("--train-jobs", type=int, default=d.train_jobs,
         help="training runs at once (Hydra's joblib launcher, pip install -e .[sweep])")
     add("--data-workers", type=int, default=d.data_workers, help="loader processes per job")

@@ -46,7 +46,7 @@ class StudyOptions:
     val_batches: int = 20
     batch_size: int = 16
     threads: int = 1  # torch threads per training job
-    precision: str = "bf16"
+    precision: str = "auto"  # bf16 where native (training/precision.py), else fp32
     train_jobs: int = 1  # training runs in parallel (Hydra's joblib launcher when > 1)
     data_workers: int = 1  # DataLoader workers per training job
     device: str = "cpu"  # of training: cpu | cuda | cuda:N | auto
