@@ -5,9 +5,10 @@
 Stages, in order (``--stages`` picks some); each skips the work whose outputs are already
 there, so the same command continues a study that was interrupted:
 
-  collect      expert episodes, conf/collect.yaml's scenario mix from base seed 1000:
-               160 episodes by default, about 17,600 frames at 5 Hz, 8 MB (about 2 min on 2
-               cores). Done: data/manifest.json lists at least that many, none missing.
+  collect      expert episodes from base seed 1000 in stages.STUDY_MIX (conf/collect.yaml's
+               mix with 4x the nudge and recovery): 448 by default, 44,775 frames at 5 Hz
+               (7.5 min on 2 cores). Done: data/manifest.json lists at least that many, none
+               missing.
   train        M0..M4 in one Hydra multirun (`python -m chauffeurnet.train -m experiment=...
                resume=true`): only the models whose last.pt has not reached --steps; each
                continues from its last.pt. Done: last.pt at --steps and a best.pt.
@@ -36,11 +37,13 @@ evaluation folders made by hand stand in for the study's own with --runs, --open
     python -m experiments.paper_ablation.run --study outputs/paper_ablation --stages report \\
         --runs m2=runs/m2_cpu_ft --closed-loop m2=experiments/results/suite/m2_cpu_ft_paper
 
-Cost at the defaults on the 2-core CPU, estimated from the README's measured rates (39.5 and
-47.8 samples/s, bf16, 1 thread) and the committed M2 evaluations: training about 30 min per
-model with the environment losses (M2..M4) and 25 min without (M0, M1), one at a time, so
-about 2.5 h for the five; open loop 1-2 min per model; closed loop about 2 min per model on
-the paper's scenarios and 10 min on the rest (2 workers).
+Cost at the defaults (12,000 steps per model, two training jobs of one thread each with
+--train-jobs 2), from rates measured on 2-core CPUs: on one with AMX (bf16) a job makes 65-75
+steps/min beside another, so about 3 h per pair of models and 7 h for the five; on an
+AVX2-only one (fp32) 37-45 steps/min, about 13 h. The study resumes across sessions. The pick
+evaluates 3 checkpoints x 40 episodes per model (about 5 min with AMX), open loop 2-3 min per
+model, closed loop about 2 min per model on the paper's scenarios and 10 min on the rest
+(2 workers).
 """
 
 from __future__ import annotations

@@ -47,7 +47,8 @@ class StudyOptions:
     batch_size: int = 16
     threads: int = 1  # torch threads per training job
     precision: str = "auto"  # bf16 where native (training/precision.py), else fp32
-    train_jobs: int = 1  # training runs in parallel (Hydra's joblib launcher when > 1)
+    train_jobs: int = 2  # training runs in parallel (Hydra's joblib launcher when > 1): on 2
+    # cores two one-thread jobs make more steps than one job on two threads
     data_workers: int = 1  # DataLoader workers per training job
     device: str = "cpu"  # of training: cpu | cuda | cuda:N | auto
     seed: int = 0
