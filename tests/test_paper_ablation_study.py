@@ -28,8 +28,14 @@ def fake_run(run_dir: Path, step: int) -> None:
         torch.save({"model": {}, "config": {}, "step": step}, run_dir / name)
 
 
-def fake_evaluation(out_dir: Path, scenarios: tuple[str, ...], episodes: int) -> None:
+def fake_evaluation(out_dir: Path, scenarios: tuple[str, ...], episodes: int,
+                    planner: str = "expert") -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
+    with (out_dir / "episodes.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, ["scenario", "seed", "planner"])
+        writer.writeheader()
+        writer.writerows({"scenario": s, "seed": k, "planner": planner}
+                         for s in scenarios for k in range(episodes))
     with (out_dir / "summary.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, ["scenario", "episodes"])
         writer.writeheader()
@@ -52,9 +58,11 @@ def finished_study(opts: StudyOptions) -> None:
     manifest(opts.data, opts.episodes)
     for model in MODELS:
         fake_run(layout.run_dir(model), STEPS)
-        write_json_atomic(layout.open_loop(model), {"clean": {}, "perturbed": {}})
-        fake_evaluation(layout.closed_loop(model, "paper"), PAPER_SCENARIOS, 2)
-        fake_evaluation(layout.closed_loop(model, "rest"), stages.REST_SCENARIOS, 1)
+        best = layout.run_dir(model) / "best.pt"
+        write_json_atomic(layout.open_loop(model),
+                          {"clean": {}, "perturbed": {}, "checkpoint": str(best)})
+        fake_evaluation(layout.closed_loop(model, "paper"), PAPER_SCENARIOS, 2, str(best))
+        fake_evaluation(layout.closed_loop(model, "rest"), stages.REST_SCENARIOS, 1, str(best))
 
 
 def never(*args):
@@ -281,9 +289,7 @@ def fake_pick(pick_dir: Path, candidates: list[Path], picked: Path) -> None:
 
 def test_the_pick_compares_the_last_snapshots_and_later_stages_use_its_choice(tmp_path):
     opts = options(tmp_path)
-    finished_study(opts)
-    for model in MODELS:  # evaluated before the pick: must run again on the picked one
-        (opts.layout.closed_loop(model, "paper") / "summary.csv").unlink()
+    finished_study(opts)  # best.pt measured and evaluated: M4's must run again on its pick
     # numeric order, not the file names': step 10,500 is the last but one
     snapshots = fake_snapshots(opts.layout.run_dir("m4"), [3000, 10500, 12000, 9000, 1500])
     assert stages.pick_candidates(opts.layout.run_dir("m4"), 3) == [
@@ -296,13 +302,23 @@ def test_the_pick_compares_the_last_snapshots_and_later_stages_use_its_choice(tm
             candidates = [Path(c) for c in command[2:command.index("--scenarios")]]
             fake_pick(opts.layout.pick("m4"), candidates, picked=candidates[1])
 
-    Study(opts, Given(), run_command=run, open_loop=never).run(("pick", "closed_loop"), ["t"])
+    measured = []
+
+    def open_loop(checkpoint, data_dir):
+        measured.append(checkpoint)
+        return {"clean": {}, "perturbed": {}}
+
+    Study(opts, Given(), run_command=run, open_loop=open_loop).run(
+        ("pick", "open_loop", "closed_loop"), ["t"])
     pick, *evaluations = calls
     assert pick[2:5] == [str(p) for p in (snapshots[3], snapshots[1], snapshots[2])]
     assert "--lookahead-s=0.6" in pick  # M4's own look-ahead; the seeds clear of 0..19
     assert pick[pick.index("--seed-offset") + 1] == "100"
-    assert f"planner={snapshots[1]}" in evaluations[-1]  # M4 plays its pick
-    assert f"planner={opts.layout.run_dir('m0') / 'best.pt'}" in evaluations[0]  # no snapshots
+    assert measured == [snapshots[1]]  # only M4, now of its pick
+    assert json.loads(opts.layout.open_loop("m4").read_text())["checkpoint"] == str(snapshots[1])
+    # only M4 again, both parts, playing its pick; M0..M3 (no snapshots) keep best.pt's
+    assert [c for c in evaluations if f"planner={snapshots[1]}" in c] == evaluations
+    assert len(evaluations) == 2
     assert stages.pick_done(opts.layout.pick("m4"), stages.pick_candidates(
         opts.layout.run_dir("m4"), 3))
     fake_snapshots(opts.layout.run_dir("m4"), [13500])  # trained further: pick again

@@ -206,14 +206,16 @@ class Study:
         # else each checkpoint's own training data.
         data = self.opts.data if (self.opts.data / "manifest.json").exists() else None
         for model, src in self.working.items():
-            if "open_loop" in src.given or st.open_loop_done(src.open_loop_json):
+            if "open_loop" in src.given or st.open_loop_done(src.open_loop_json,
+                                                             src.checkpoint):
                 continue
             checkpoint = self._checkpoint(model)
             line = st.shell_line(st.open_loop_equivalent_command(checkpoint, data,
                                                                  src.open_loop_json))
             print(f"[paper_ablation] open loop of {model} (as {line})", flush=True)
             self.commands.append(line)
-            write_json_atomic(src.open_loop_json, self.open_loop_fn(checkpoint, data))
+            write_json_atomic(src.open_loop_json, {**self.open_loop_fn(checkpoint, data),
+                                                   "checkpoint": str(checkpoint)})
         if not self.commands:
             return Stage("skipped", "every model measured or given")
         return Stage("ran", "in process; each command computes the same")
@@ -228,7 +230,9 @@ class Study:
         for name, spec in planners.items():
             for part, (scenarios, episodes) in parts.items():
                 out_dir = self.layout.closed_loop(name, part)
-                if episodes > 0 and not st.evaluation_done(out_dir, scenarios, episodes):
+                planner = spec or str(self.sources[name].checkpoint)
+                if episodes > 0 and not st.evaluation_done(out_dir, scenarios, episodes,
+                                                           planner):
                     planner = spec or str(self._checkpoint(name))
                     self._execute(st.evaluate_command(self.opts, planner, scenarios, episodes,
                                                       out_dir, model=None if spec else name))

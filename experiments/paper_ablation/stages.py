@@ -181,12 +181,15 @@ def pick_command(opts: StudyOptions, model: str, candidates: list[Path]) -> list
 
 # --- open loop -------------------------------------------------------------------------------
 
-def open_loop_done(path: Path) -> bool:
+def open_loop_done(path: Path, checkpoint: Path | None = None) -> bool:
+    """Both splits measured, and of ``checkpoint`` where the JSON names one (the study's own
+    do: a new pick must be measured again)."""
     try:
         metrics = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError):
         return False
-    return {"clean", "perturbed"} <= set(metrics)
+    same = checkpoint is None or metrics.get("checkpoint", str(checkpoint)) == str(checkpoint)
+    return {"clean", "perturbed"} <= set(metrics) and same
 
 
 def open_loop_equivalent_command(checkpoint: Path, data_dir: Path | None, out_json: Path
@@ -199,12 +202,19 @@ def open_loop_equivalent_command(checkpoint: Path, data_dir: Path | None, out_js
 
 # --- closed loop -----------------------------------------------------------------------------
 
-def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int) -> bool:
+def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int,
+                    planner: str | None = None) -> bool:
     """summary.csv (written last, so only by a finished evaluation) lists every scenario
-    with ``episodes`` episodes."""
+    with ``episodes`` episodes, and episodes.csv has ``planner``'s episodes only when it is
+    given (a checkpoint picked anew must be evaluated again)."""
     try:
         with (out_dir / "summary.csv").open() as f:
             counts = {r["scenario"]: int(r["episodes"]) for r in csv.DictReader(f)}
+        if planner is not None:
+            with (out_dir / "episodes.csv").open() as f:
+                planners = {r["planner"] for r in csv.DictReader(f)}
+            if planners != {planner}:
+                return False
     except (OSError, KeyError, ValueError):
         return False
     return all(counts.get(s) == episodes for s in scenarios)
