@@ -148,7 +148,7 @@ def test_gpu_hardware_preset_is_the_paper_resolution():
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
         cfg = compose("train", overrides=["hardware=gpu", "experiment=m4"])
     assert (cfg.raster.preset, cfg.model.preset) == ("paper", "paper")
-    assert cfg.precision == "bf16" and cfg.device == "auto" and cfg.data.workers == 8
+    assert cfg.precision == "auto" and cfg.device == "auto" and cfg.data.workers == 8
     assert cfg.loss.imitation_dropout_p == 0.5  # the experiment still applies
 
 
