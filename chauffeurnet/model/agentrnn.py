@@ -45,7 +45,13 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from chauffeurnet.model.blocks import PRIOR_LOGIT, DilatedBlock, StepConv
+from chauffeurnet.model.blocks import (
+    PRIOR_LOGIT,
+    DilatedBlock,
+    StepConv,
+    in_layout_of,
+    pointwise_conv,
+)
 from chauffeurnet.model.heatmap import cell_coordinates, gather_patches, jitter_cells
 
 
@@ -118,9 +124,10 @@ class AgentRNN(nn.Module):
             # memory in the box's dtype: under bf16 autocast a mixed cat would promote to fp32
             # and be cast back for the conv, two extra full-map copies per step
             state = torch.cat([memory.to(box.dtype), box], dim=1)  # [B, 2, h, w]
+            state = in_layout_of(state, base)  # a cat of one-channel maps comes out NCHW
             z = base + self.from_state(state, k)
             x = self.blocks(F.relu(z))  # [B, width, h, w]
-            heads = self.heads(x)  # [B, 2, h, w]
+            heads = pointwise_conv(x, self.heads)  # [B, 2, h, w]
             wp_logits, bx_logits = heads[:, 0], heads[:, 1]  # [B, h, w]
             predicted = wp_logits.detach().flatten(1).argmax(dim=1)  # [B]
             readout = predicted if target_cells is None else target_cells[:, k]

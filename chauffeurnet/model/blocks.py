@@ -7,6 +7,29 @@ import torch.nn.functional as F
 from torch import nn
 
 
+def in_layout_of(t: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
+    """``t`` in ``like``'s memory layout, with channels_last strides even for a one-channel map.
+
+    PyTorch counts a [B, 1, h, w] map as contiguous in both layouts, but a convolution of one
+    with NCHW strides gives an NCHW output, and adding that to a channels_last map (and every
+    backward op after it) mixes the two layouts, which measured up to 20x slower per op.
+    """
+    if not (like.is_contiguous(memory_format=torch.channels_last) and like.shape[1] > 1):
+        return t
+    if t.is_contiguous(memory_format=torch.channels_last) and t.stride(1) == 1:
+        return t
+    return torch.empty_like(t, memory_format=torch.channels_last).copy_(t)
+
+
+def pointwise_conv(x: torch.Tensor, conv: nn.Conv2d) -> torch.Tensor:
+    """``conv`` (1 x 1) as a matmul over the [B, h, w, C] view of a channels_last ``x``; the
+    output [B, out, h, w] has channels_last strides and the gradient it passes back to ``x`` is
+    channels_last too, also when the gradients of its output channels come back as NCHW
+    slices (a stack or cat of the per-step heads), which a Conv2d would mix with ``x``'s."""
+    out = F.linear(x.permute(0, 2, 3, 1), conv.weight.flatten(1), conv.bias)  # [B, h, w, out]
+    return out.permute(0, 3, 1, 2)
+
+
 class DilatedBlock(nn.Module):
     """Residual dilated 3x3 conv: the dilation lets two blocks reach the next waypoint (up to
     ~6 m, ~4 cells of 1.6 m, per 0.2 s step on a highway) at the cost of one conv each.

@@ -141,7 +141,8 @@ class ChauffeurNet(nn.Module):
                 f"raster {tuple(raster.shape)} does not match [B, {self.in_channels}, "
                 f"{self.image_size_px[0]}, {self.image_size_px[1]}]"
             )
-        x = to_float_raster(raster).contiguous(memory_format=self.memory_format)
+        # the layout change on uint8, before the float copy: a quarter of the bytes to move
+        x = to_float_raster(raster.contiguous(memory_format=self.memory_format))
         features = self.feature_net(x)  # [B, C_F, h, w]
         memory = pool_to_grid(x[:, self.past_poses_channel], self.stride)  # [B, 1, h, w]
         box = pool_to_grid(x[:, self.agent_box_channel], self.stride)  # [B, 1, h, w]

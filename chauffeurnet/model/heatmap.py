@@ -93,13 +93,17 @@ def gather_patches(features: torch.Tensor, cells: torch.Tensor) -> torch.Tensor:
     3x3 conv evaluated at that cell alone, with its weight flattened the same way. Indexes only
     the 9 cells, rather than padding the whole map at every recurrent step.
     """
-    h, w = features.shape[-2:]
+    b, c, h, w = features.shape
     offsets = torch.arange(-1, 2, device=features.device)
     rows = (cells // w)[:, None, None] + offsets[None, :, None]  # [B, 3, 1]
     cols = (cells % w)[:, None, None] + offsets[None, None, :]  # [B, 1, 3]
     inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)  # [B, 3, 3]
-    batch = torch.arange(features.shape[0], device=features.device)[:, None, None]
-    # advanced indices around a slice put their dims first: [B, 3, 3, C]
-    patch = features[batch, :, rows.clamp(0, h - 1), cols.clamp(0, w - 1)]
-    patch = patch * inside.unsqueeze(-1).to(patch.dtype)
-    return patch.permute(0, 3, 1, 2).flatten(1)
+    flat_cells = (rows.clamp(0, h - 1) * w + cols.clamp(0, w - 1)).view(b, 9)  # [B, 9]
+    # Indexed through the [B, h*w, C] view, a view only when ``features`` is channels_last:
+    # the backward then scatters into a channels_last gradient too. Indexing [B, C, h, w]
+    # directly gave an NCHW one, and every later backward op of the unrolled RNN mixed the two
+    # layouts (a ReLU backward 20x slower than on one layout).
+    by_cell = features.permute(0, 2, 3, 1).reshape(b, h * w, c)
+    batch = torch.arange(b, device=features.device)[:, None]
+    patch = by_cell[batch, flat_cells] * inside.view(b, 9, 1).to(features.dtype)  # [B, 9, C]
+    return patch.transpose(1, 2).flatten(1)

@@ -12,7 +12,13 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from chauffeurnet.model.blocks import PRIOR_LOGIT, DilatedBlock, StepConv
+from chauffeurnet.model.blocks import (
+    PRIOR_LOGIT,
+    DilatedBlock,
+    StepConv,
+    in_layout_of,
+    pointwise_conv,
+)
 
 
 class PerceptionRNN(nn.Module):
@@ -36,8 +42,8 @@ class PerceptionRNN(nn.Module):
         base = self.from_features(features)  # [B, width, h, w]
         logits = []
         for k in range(self.num_steps):
-            z = base + self.from_previous(objects, k)
-            step_logits = self.head(self.blocks(F.relu(z)))  # [B, 1, h, w]
+            z = base + self.from_previous(in_layout_of(objects, base), k)
+            step_logits = pointwise_conv(self.blocks(F.relu(z)), self.head)  # [B, 1, h, w]
             objects = torch.sigmoid(step_logits)
             logits.append(step_logits)
         return torch.cat(logits, dim=1)
