@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import csv
 import json
+import os
+import signal
 from pathlib import Path
 
 import pytest
@@ -15,7 +17,7 @@ from chauffeurnet.atomic import write_json_atomic
 from experiments.paper_ablation import record, stages
 from experiments.paper_ablation.paper import MODELS, PAPER_SCENARIOS
 from experiments.paper_ablation.record import StudyRecord
-from experiments.paper_ablation.run import Given, Study, parse_args
+from experiments.paper_ablation.run import Given, Study, interrupt_on_sigterm, parse_args
 from experiments.paper_ablation.stages import StudyOptions
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -336,3 +338,22 @@ def test_a_given_run_is_not_picked_from(tmp_path):
                   open_loop=never)
     study.run(("pick",), ["t"])
     assert study.sources["m2"].checkpoint == tmp_path / "by_hand" / "best.pt"
+
+
+def test_a_terminated_stage_is_recorded_as_interrupted(tmp_path):
+    opts = options(tmp_path)
+    finished_study(opts)
+    fake_run(opts.layout.run_dir("m1"), 1)  # left to train
+
+    def killed(command, env):
+        os.kill(os.getpid(), signal.SIGTERM)  # as `kill PID` or a scheduler would
+
+    previous = signal.getsignal(signal.SIGTERM)
+    try:
+        interrupt_on_sigterm()
+        with pytest.raises(KeyboardInterrupt):
+            Study(opts, Given(), run_command=killed, open_loop=never).run(("train",), ["t"])
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    [attempt] = json.loads(opts.layout.record.read_text())["stages"]["train"]
+    assert attempt["status"] == "interrupted" and "experiment=m1" in attempt["commands"][0]

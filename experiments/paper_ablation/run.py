@@ -51,6 +51,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -385,9 +386,19 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
     return opts, given, names
 
 
+def interrupt_on_sigterm() -> None:
+    """SIGTERM (``kill``, a scheduler's preemption) as Ctrl-C: the stage it stops is then
+    recorded as interrupted, with its commands, instead of vanishing from study.json."""
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    signal.signal(signal.SIGTERM, interrupt)
+
+
 def main(argv: list[str] | None = None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     opts, given, names = parse_args(argv)
+    interrupt_on_sigterm()
     study = Study(opts, given)
     study.run(names, ["python", "-m", "experiments.paper_ablation.run", *argv])
     if "report" in names:
