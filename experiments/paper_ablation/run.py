@@ -334,7 +334,8 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
         help="seeds of each other scenario (0: skip them)")
     add("--eval-arg", nargs="+", action="extend", default=[], metavar="[MODEL:]KEY=VALUE",
         help="any further Hydra override of every model's closed-loop run, or of one model's "
-             "with a MODEL: prefix, e.g. m4:+rollout.controller.lookahead_time_s=0.6")
+             "with a MODEL: prefix, e.g. m4:+rollout.controller.min_lookahead_m=2.0 "
+             "(look-ahead times: --lookahead)")
     add("--lookahead", nargs="+", default=[f"{m}={s}" for m, s in d.lookahead_s],
         metavar="MODEL=SECONDS", help="the tracking controller's look-ahead of these models "
         "(the others: its default 0.4 s); replaces the default list")

@@ -62,7 +62,7 @@ class StudyOptions:
     rest_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each other scenario
     # further Hydra overrides of the models' closed-loop runs (not the references'):
     # "KEY=VALUE" for every model, "MODEL:KEY=VALUE" for one, e.g.
-    # "m4:+rollout.controller.lookahead_time_s=0.6", the look-ahead M4 was tuned to
+    # "m4:+rollout.controller.min_lookahead_m=2.0"
     eval_args: tuple[str, ...] = ()
     # per model: the tracking controller's look-ahead, each model's own tuned on seeds 100..119
     # (README, Results); a model not named keeps the controller's default 0.4 s
