@@ -234,7 +234,8 @@ class Study:
                 planner = spec or str(self.sources[name].checkpoint)
                 if episodes > 0 and not st.evaluation_done(out_dir, scenarios, episodes,
                                                            planner):
-                    planner = spec or str(self._checkpoint(name))
+                    if spec is None:
+                        self._checkpoint(name)  # one that is missing is named, with the remedy
                     self._execute(st.evaluate_command(self.opts, planner, scenarios, episodes,
                                                       out_dir, model=None if spec else name))
         if not self.commands:
