@@ -64,6 +64,7 @@ from omegaconf import OmegaConf
 
 from chauffeurnet.atomic import write_json_atomic
 from experiments.paper_ablation import stages as st
+from experiments.paper_ablation.handover import check_or_record_data
 from experiments.paper_ablation.layout import (
     COMMITTED_REFERENCES,
     REFERENCE_PLANNERS,
@@ -173,6 +174,8 @@ class Study:
                 and not st.training_done(self.layout.run_dir(m), self.opts.steps)]
         if not todo:
             return Stage("skipped", "every model trained or given")
+        print(f"[paper_ablation] data: {check_or_record_data(self.layout, self.opts.data)}",
+              flush=True)
         self._execute(st.train_command(self.opts, todo), st.TRAIN_ENV)
         unfinished = [m for m in todo
                       if not st.training_done(self.layout.run_dir(m), self.opts.steps)]
