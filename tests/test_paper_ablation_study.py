@@ -9,6 +9,7 @@ import os
 import signal
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
@@ -48,6 +49,8 @@ def manifest(data_dir: Path, episodes: int, missing: list[str] | None = None) ->
     data_dir.mkdir(parents=True, exist_ok=True)
     (data_dir / "manifest.json").write_text(json.dumps(
         {"episodes_total": episodes, "missing": missing or []}))
+    # one episode file stands for them all: the train stage fingerprints the files
+    np.savez_compressed(data_dir / "nudge_001000.npz", ego=np.zeros((2, 6)))
 
 
 def options(root: Path) -> StudyOptions:

@@ -4,50 +4,53 @@ episodes collected there again are the ones its runs were trained on.
 A study at the defaults takes longer than one machine may be held (README, Cost). Its runs
 resume from last.pt, and its collection is seeded, so a new machine needs only the study's
 small files: the record, the runs' resumable checkpoints and the later stages' results. The
-episodes (tens of MB) are collected again by the study's own collect stage, and the train
-stage compares them with the fingerprint of the data the runs started on
-(STUDY/data_fingerprint.json) before it trains.
+episodes are collected again by the study's own collect stage, and the train and open-loop
+stages compare them with the fingerprint of the data the runs started on
+(STUDY/data_fingerprint.json) before they use them.
 
     # on the machine that stops
     python -m experiments.paper_ablation.handover export --study outputs/paper_ablation \\
         --to experiments/results/paper_ablation_handover
-    # on the next one: bring the files back, then the study's usual command continues it
+    # on the next one, before the study command runs there (it writes study.json)
     python -m experiments.paper_ablation.handover import \\
         --from experiments/results/paper_ablation_handover --study outputs/paper_ablation
-    python -m experiments.paper_ablation.run --study outputs/paper_ablation ...
+    python -m experiments.paper_ablation.run --study outputs/paper_ablation ...   # continues
 
 What is carried: study.json, data_fingerprint.json, every run's last.pt, best.pt and
-metrics.csv and the snapshots its pick will still compare, the picks' CSVs, the open-loop
-JSON and the closed-loop CSVs (not the GIFs). Paths inside them name the study's folder, so
-import into a folder of the same absolute path; elsewhere the study finds its picks and
-evaluations stale (they name other checkpoints) and makes them again.
+metrics.csv and the snapshots its pick compares, the picks' CSVs, the open-loop JSON and the
+closed-loop CSVs (not the GIFs). Paths inside them name the study's folder, so import into a
+folder of the same absolute path; elsewhere the study finds its picks and evaluations stale
+(they name other checkpoints) and makes them again.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import filecmp
 import hashlib
 import json
+import os
 import shutil
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from chauffeurnet.atomic import write_json_atomic
+from chauffeurnet.atomic import atomic_path, write_json_atomic
 from chauffeurnet.data.collection import list_episodes
 from experiments.paper_ablation import stages as st
 from experiments.paper_ablation.layout import StudyLayout
 
 FINGERPRINT_NAME = "data_fingerprint.json"
 # The later stages' results that are small and that a resumed study would otherwise redo.
-RESULT_PATTERNS = ("pick/*/*.csv", "open_loop/*.json", "closed_loop/**/*.csv",
-                   "closed_loop/**/*.json")
+RESULT_PATTERNS = ("pick/*/pick.csv", "open_loop/*.json", "closed_loop/**/*.csv")
 
 
 def episode_digest(path: Path) -> str:
     """A digest of an episode's arrays (names, dtypes, shapes, values): equal for episodes
-    collected alike, whatever the npz file's own bytes (zip timestamps)."""
+    collected alike even where the files' bytes are not (another zlib, another numpy)."""
     digest = hashlib.blake2b(digest_size=16)
     with np.load(path, allow_pickle=False) as z:
         for name in sorted(z.files):
@@ -58,58 +61,93 @@ def episode_digest(path: Path) -> str:
 
 
 def data_fingerprint(data_dir: Path) -> dict[str, str]:
-    """Episode file name -> digest, of every episode in ``data_dir``."""
-    return {p.name: episode_digest(p) for p in list_episodes(data_dir)}
+    """Episode file name -> digest, of every episode in ``data_dir``; none is an error."""
+    episodes = list_episodes(data_dir)
+    if not episodes:
+        raise FileNotFoundError(f"no episodes in {data_dir}; run the study's collect stage "
+                                f"(or give --data)")
+    return {p.name: episode_digest(p) for p in episodes}
 
 
-def check_or_record_data(layout: StudyLayout, data_dir: Path) -> str:
-    """Before training: the first time, record the data's fingerprint; later, fail, naming
-    the episodes, where the data is not the one recorded (a resumed run would otherwise mix
-    two datasets)."""
+def _names(names: list[str]) -> str:
+    return ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+
+
+def check_data(layout: StudyLayout, data_dir: Path, record: bool) -> str:
+    """Fail, naming the episodes, where ``data_dir`` is not the data of the study's
+    fingerprint (resuming on other data would mix two datasets). Without a fingerprint, or
+    with ``record`` (no run has started yet), record this data's instead."""
     path = layout.root / FINGERPRINT_NAME
     now = data_fingerprint(data_dir)
-    if not path.exists():
+    if record or not path.exists():
         write_json_atomic(path, now)
         return f"recorded the fingerprint of {len(now)} episodes in {path}"
-    recorded: dict[str, str] = json.loads(path.read_text())
-    differ = sorted(name for name in recorded.keys() | now.keys()
-                    if recorded.get(name) != now.get(name))
-    if differ:
-        shown = ", ".join(differ[:5]) + (f" and {len(differ) - 5} more" if len(differ) > 5 else "")
+    was: dict[str, str] = json.loads(path.read_text())
+    kinds = {"missing": sorted(was.keys() - now.keys()), "extra": sorted(now.keys() - was.keys()),
+             "different": sorted(n for n in was.keys() & now.keys() if was[n] != now[n])}
+    if any(kinds.values()):
+        found = "; ".join(f"{len(v)} {k} ({_names(v)})" for k, v in kinds.items() if v)
         raise RuntimeError(
-            f"{data_dir} is not the data the study's runs were trained on ({path}): "
-            f"{len(differ)} episode(s) missing, extra or different: {shown}. Collect with the "
-            f"study's own options, or start a new study folder")
+            f"{data_dir} is not the data the study's runs were trained on ({path}): {found}. "
+            f"Collect with the study's --episodes (and the same --data), remove the extra "
+            f"episodes, or delete {path} to go on with this data on purpose")
     return f"{len(now)} episodes match {path}"
+
+
+def _options(layout: StudyLayout) -> dict[str, Any]:
+    record = json.loads(layout.record.read_text()) if layout.record.exists() else {}
+    return record.get("options", {})
+
+
+def pick_snapshots(run_dir: Path, steps: int, snapshot_every: int, pick_last: int) -> list[Path]:
+    """The run's snapshots that its pick compares once it reaches ``steps``: the last
+    ``pick_last`` multiples of ``snapshot_every``."""
+    if pick_last <= 0 or snapshot_every <= 0:
+        return []
+    candidates = range(snapshot_every, steps + 1, snapshot_every)[-pick_last:]
+    if not candidates:
+        return []
+    return sorted((p for p in (run_dir / "snapshots").glob("step_*.pt")
+                   if st.snapshot_step(p) >= candidates[0]), key=st.snapshot_step)
+
+
+def _picked_from(pick_csv: Path, root: Path) -> list[Path]:
+    """The checkpoints a pick.csv ranks that lie in the study folder."""
+    with pick_csv.open() as f:
+        named = [Path(r["checkpoint"]) for r in csv.DictReader(f)]
+    return [p for p in named if p.is_relative_to(root) and p.exists()]
 
 
 def carried_files(layout: StudyLayout) -> list[Path]:
     """The files ``export`` copies, relative to the study folder."""
-    root = layout.root
-    record = json.loads(layout.record.read_text()) if layout.record.exists() else {}
-    options = record.get("options", {})
-    files = [p for p in (layout.record, root / FINGERPRINT_NAME) if p.exists()]
-    for run_dir in sorted(p for p in layout.runs.glob("*") if p.is_dir()):
-        files += [run_dir / name for name in ("last.pt", "best.pt", "metrics.csv")
-                  if (run_dir / name).exists()]
-        files += pick_snapshots(run_dir, int(options.get("steps", st.StudyOptions.steps)),
-                                int(options.get("snapshot_every", st.StudyOptions.snapshot_every)),
-                                int(options.get("pick_last", st.StudyOptions.pick_last)))
+    root, options = layout.root, _options(layout)
+    defaults = st.StudyOptions(root)
+
+    def option(name: str) -> int:
+        return int(options.get(name, getattr(defaults, name)))
+
+    files = {p for p in (layout.record, root / FINGERPRINT_NAME) if p.exists()}
+    for run_dir in (p for p in layout.runs.glob("*") if p.is_dir()):
+        files |= {run_dir / n for n in ("last.pt", "best.pt", "metrics.csv")
+                  if (run_dir / n).exists()}
+        files |= set(pick_snapshots(run_dir, option("steps"), option("snapshot_every"),
+                                    option("pick_last")))
     for pattern in RESULT_PATTERNS:
-        files += sorted(root.glob(pattern))
-    return [p.relative_to(root) for p in files]
+        files |= set(root.glob(pattern))
+    for pick_csv in root.glob(RESULT_PATTERNS[0]):
+        files |= set(_picked_from(pick_csv, root))
+    return sorted(p.relative_to(root) for p in files)
 
 
-def pick_snapshots(run_dir: Path, steps: int, snapshot_every: int, pick_last: int) -> list[Path]:
-    """The run's snapshots that its pick will compare once it reaches ``steps``."""
-    first = steps - (pick_last - 1) * snapshot_every
-    return [p for p in sorted((run_dir / "snapshots").glob("step_*.pt"))
-            if pick_last > 0 and st.snapshot_step(p) >= first]
+def _data_dir(layout: StudyLayout) -> Path:
+    data_dir = _options(layout).get("data_dir")
+    return Path(data_dir) if data_dir else layout.data
 
 
 def export(study: Path, to: Path) -> list[Path]:
-    """Copy the carried files of ``study`` into the new folder ``to`` (made whole: a
-    temporary folder beside it, renamed at the end)."""
+    """Copy the carried files of ``study`` into the new folder ``to``, made whole: a
+    temporary folder beside it, renamed at the end. A study without a data fingerprint (one
+    that began training before there were fingerprints) gets one of its data folder."""
     layout = StudyLayout(study)
     if not layout.record.exists():
         raise FileNotFoundError(f"{layout.record}: not a study folder (no study.json)")
@@ -122,6 +160,12 @@ def export(study: Path, to: Path) -> list[Path]:
         for rel in files:
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(study / rel, tmp / rel)
+        if not (tmp / FINGERPRINT_NAME).exists():
+            write_json_atomic(tmp / FINGERPRINT_NAME, data_fingerprint(_data_dir(layout)))
+            files.append(Path(FINGERPRINT_NAME))
+        umask = os.umask(0)
+        os.umask(umask)
+        tmp.chmod(0o777 & ~umask)  # mkdtemp's folder is its owner's only
         tmp.rename(to)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -129,21 +173,27 @@ def export(study: Path, to: Path) -> list[Path]:
     return files
 
 
-def import_(source: Path, study: Path) -> list[Path]:
-    """Copy an export into ``study``; a file the study already has stops it, before anything
-    is copied (nothing is overwritten)."""
+def import_(source: Path, study: Path) -> tuple[list[Path], str]:
+    """Copy an export into ``study``, each file whole, and a note about its folder. A file the
+    study has with other contents stops it before anything is copied; the same contents are
+    skipped, so an interrupted import can be run again."""
     if not (source / "study.json").exists():
         raise FileNotFoundError(f"{source}: not an export of a study (no study.json)")
     files = sorted(p.relative_to(source) for p in source.rglob("*") if p.is_file())
-    clashes = [rel for rel in files if (study / rel).exists()]
+    clashes = [rel for rel in files if (study / rel).exists()
+               and not filecmp.cmp(source / rel, study / rel, shallow=False)]
     if clashes:
-        raise FileExistsError(f"{study} already has {', '.join(map(str, clashes[:5]))}"
-                              f"{' ...' if len(clashes) > 5 else ''}; import into a new study "
-                              f"folder")
+        raise FileExistsError(f"{study} already has other {_names([str(c) for c in clashes])}; "
+                              f"import into a folder before the study command runs there")
     for rel in files:
-        (study / rel).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(source / rel, study / rel)
-    return files
+        if not (study / rel).exists():
+            with atomic_path(study / rel) as tmp:
+                shutil.copy2(source / rel, tmp)
+    exported_from = _options(StudyLayout(source)).get("root")
+    note = ("" if exported_from in (None, str(study)) else
+            f"; it was exported from {exported_from}, which its picks and evaluations name, so "
+            f"the study makes them again here")
+    return files, note
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -159,12 +209,13 @@ def main(argv: list[str] | None = None) -> None:
     back.add_argument("--study", type=Path, required=True)
     a = p.parse_args(argv)
     if a.command == "export":
-        files = export(a.study.resolve(), a.to.resolve())
-        size_mb = sum((a.to / f).stat().st_size for f in files) / 1e6
-        print(f"exported {len(files)} files ({size_mb:.1f} MB) to {a.to}")
+        to = a.to.resolve()
+        files = export(a.study.resolve(), to)
+        size_mb = sum((to / f).stat().st_size for f in files) / 1e6
+        print(f"exported {len(files)} files ({size_mb:.1f} MB) to {to}")
     else:
-        files = import_(a.source.resolve(), a.study.resolve())
-        print(f"imported {len(files)} files into {a.study}")
+        files, note = import_(a.source.resolve(), a.study.resolve())
+        print(f"imported {len(files)} files into {a.study}{note}")
 
 
 if __name__ == "__main__":

@@ -64,7 +64,7 @@ from omegaconf import OmegaConf
 
 from chauffeurnet.atomic import write_json_atomic
 from experiments.paper_ablation import stages as st
-from experiments.paper_ablation.handover import check_or_record_data
+from experiments.paper_ablation.handover import FINGERPRINT_NAME, check_data
 from experiments.paper_ablation.layout import (
     COMMITTED_REFERENCES,
     REFERENCE_PLANNERS,
@@ -174,7 +174,10 @@ class Study:
                 and not st.training_done(self.layout.run_dir(m), self.opts.steps)]
         if not todo:
             return Stage("skipped", "every model trained or given")
-        print(f"[paper_ablation] data: {check_or_record_data(self.layout, self.opts.data)}",
+        # The first training records the data, every later one (here or after a handover)
+        # checks that it resumes on the same.
+        started = any((self.layout.run_dir(m) / "last.pt").exists() for m in MODELS)
+        print(f"[paper_ablation] data: {check_data(self.layout, self.opts.data, not started)}",
               flush=True)
         self._execute(st.train_command(self.opts, todo), st.TRAIN_ENV)
         unfinished = [m for m in todo
@@ -214,6 +217,9 @@ class Study:
                                                              src.checkpoint):
                 continue
             checkpoint = self._checkpoint(model)
+            if data and not self.commands and (self.layout.root / FINGERPRINT_NAME).exists():
+                print(f"[paper_ablation] data: {check_data(self.layout, data, record=False)}",
+                      flush=True)  # the validation split of the runs' own data
             line = st.shell_line(st.open_loop_equivalent_command(checkpoint, data,
                                                                  src.open_loop_json))
             print(f"[paper_ablation] open loop of {model} (as {line})", flush=True)
