@@ -25,7 +25,7 @@ def episode(path: Path, speed_mps: float = 10.0, compressed: bool = True) -> Non
 def fake_run(run_dir: Path, step: int, snapshots: tuple[int, ...] = ()) -> None:
     (run_dir / "snapshots").mkdir(parents=True, exist_ok=True)
     for name in ("last.pt", "best.pt"):
-        torch.save({"model": {}, "config": {}, "step": step}, run_dir / name)
+        torch.save({"model": {}, "optimizer": {}, "config": {}, "step": step}, run_dir / name)
     (run_dir / "metrics.csv").write_text("step,loss\n500,1.0\n")
     for k in snapshots:
         torch.save({"model": {}, "step": k}, run_dir / "snapshots" / f"step_{k:06d}.pt")
@@ -108,6 +108,8 @@ def test_export_carries_what_resumes_the_study_and_import_overwrites_nothing(tmp
     new = tmp_path / "next_machine"
     _, note = handover.import_(carry, new)
     assert torch.load(new / "runs/m4/last.pt")["step"] == 3500
+    assert "optimizer" in torch.load(new / "runs/m4/last.pt")  # resumable
+    assert "optimizer" not in torch.load(new / "runs/m4/best.pt", weights_only=False)
     assert f"exported from {layout.root}" in note  # another path: picks are made again
     (new / "runs/m4/best.pt").unlink()
     handover.import_(carry, new)  # an interrupted import is run again: it completes

@@ -16,11 +16,11 @@ stages compare them with the fingerprint of the data the runs started on
         --from experiments/results/paper_ablation_handover --study outputs/paper_ablation
     python -m experiments.paper_ablation.run --study outputs/paper_ablation ...   # continues
 
-What is carried: study.json, data_fingerprint.json, every run's last.pt, best.pt and
-metrics.csv and the snapshots its pick compares, the picks' CSVs, the open-loop JSON and the
-closed-loop CSVs (not the GIFs). Paths inside them name the study's folder, so import into a
-folder of the same absolute path; elsewhere the study finds its picks and evaluations stale
-(they name other checkpoints) and makes them again.
+What is carried: study.json, data_fingerprint.json, every run's last.pt, metrics.csv, best.pt
+(its planning weights only: chauffeurnet.training.export) and the snapshots its pick compares,
+the picks' CSVs, the open-loop JSON and the closed-loop CSVs (not the GIFs). Paths inside them
+name the study's folder, so import into a folder of the same absolute path; elsewhere the study
+finds its picks and evaluations stale (they name other checkpoints) and makes them again.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ import numpy as np
 
 from chauffeurnet.atomic import atomic_path, write_json_atomic
 from chauffeurnet.data.collection import list_episodes
+from chauffeurnet.training.export import export_for_planning
 from experiments.paper_ablation import stages as st
 from experiments.paper_ablation.layout import StudyLayout
 
@@ -159,7 +160,12 @@ def export(study: Path, to: Path) -> list[Path]:
     try:
         for rel in files:
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(study / rel, tmp / rel)
+            if rel.parts[0] == "runs" and rel.name == "best.pt":
+                # nothing resumes from best.pt: its planning weights are all it needs, a
+                # fifth of its size
+                export_for_planning(study / rel, tmp / rel)
+            else:
+                shutil.copy2(study / rel, tmp / rel)
         if not (tmp / FINGERPRINT_NAME).exists():
             write_json_atomic(tmp / FINGERPRINT_NAME, data_fingerprint(_data_dir(layout)))
             files.append(Path(FINGERPRINT_NAME))
