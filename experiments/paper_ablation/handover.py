@@ -26,23 +26,20 @@ finds its picks and evaluations stale (they name other checkpoints) and makes th
 from __future__ import annotations
 
 import argparse
-import csv
 import filecmp
 import hashlib
 import json
-import os
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from chauffeurnet.atomic import atomic_path, write_json_atomic
+from chauffeurnet.atomic import atomic_dir, atomic_path, write_json_atomic
 from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.training.export import export_for_planning
 from experiments.paper_ablation import stages as st
-from experiments.paper_ablation.layout import StudyLayout
+from experiments.paper_ablation.layout import StudyLayout, pick_rows
 
 FINGERPRINT_NAME = "data_fingerprint.json"
 # The later stages' results that are small and that a resumed study would otherwise redo.
@@ -112,10 +109,9 @@ def pick_snapshots(run_dir: Path, steps: int, snapshot_every: int, pick_last: in
                    if st.snapshot_step(p) >= candidates[0]), key=st.snapshot_step)
 
 
-def _picked_from(pick_csv: Path, root: Path) -> list[Path]:
-    """The checkpoints a pick.csv ranks that lie in the study folder."""
-    with pick_csv.open() as f:
-        named = [Path(r["checkpoint"]) for r in csv.DictReader(f)]
+def _picked_from(pick_dir: Path, root: Path) -> list[Path]:
+    """The checkpoints a pick ranks that lie in the study folder."""
+    named = [Path(r["checkpoint"]) for r in pick_rows(pick_dir)]
     return [p for p in named if p.is_relative_to(root) and p.exists()]
 
 
@@ -136,7 +132,7 @@ def carried_files(layout: StudyLayout) -> list[Path]:
     for pattern in RESULT_PATTERNS:
         files |= set(root.glob(pattern))
     for pick_csv in root.glob(RESULT_PATTERNS[0]):
-        files |= set(_picked_from(pick_csv, root))
+        files |= set(_picked_from(pick_csv.parent, root))
     return sorted(p.relative_to(root) for p in files)
 
 
@@ -155,9 +151,7 @@ def export(study: Path, to: Path) -> list[Path]:
     if to.exists():
         raise FileExistsError(f"{to} exists; export into a new folder")
     files = carried_files(layout)
-    to.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=to.parent, prefix=f".{to.name}."))
-    try:
+    with atomic_dir(to) as tmp:
         for rel in files:
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
             if rel.parts[0] == "runs" and rel.name == "best.pt":
@@ -169,13 +163,6 @@ def export(study: Path, to: Path) -> list[Path]:
         if not (tmp / FINGERPRINT_NAME).exists():
             write_json_atomic(tmp / FINGERPRINT_NAME, data_fingerprint(_data_dir(layout)))
             files.append(Path(FINGERPRINT_NAME))
-        umask = os.umask(0)
-        os.umask(umask)
-        tmp.chmod(0o777 & ~umask)  # mkdtemp's folder is its owner's only
-        tmp.rename(to)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return files
 
 
