@@ -257,6 +257,25 @@ def test_record_keeps_every_invocation_and_attempt(tmp_path):
     assert data["machine"]["cpu_count"] and "commit" in data["git"]
 
 
+def test_record_of_two_invocations_at_once_keeps_both(tmp_path):
+    """One model evaluated while another trains: neither invocation erases the other's."""
+    training = StudyRecord(tmp_path / "study.json")
+    training.start_invocation(["train m4"], {"models": ["m4"]}, {})
+    evaluating = StudyRecord(tmp_path / "study.json")
+    evaluating.start_invocation(["evaluate m0"], {"models": ["m0"]}, {})
+    evaluating.add_attempt("pick", "ran", 3.0, ["pick m0"])
+    training.add_attempt("train", "ran", 9.0, ["train m4"])  # its data predates the pick
+    evaluating.add_attempt("closed_loop", "ran", 4.0, ["evaluate m0"])
+    data = json.loads((tmp_path / "study.json").read_text())
+    assert [i["argv"] for i in data["invocations"]] == [["train m4"], ["evaluate m0"]]
+    assert [i["options"]["models"] for i in data["invocations"]] == [["m4"], ["m0"]]
+    assert {stage: [a["commands"] for a in attempts]
+            for stage, attempts in data["stages"].items()} == {
+        "pick": [["pick m0"]], "train": [["train m4"]], "closed_loop": [["evaluate m0"]]}
+    assert data["options"] == {"models": ["m0"]}  # the latest invocation started
+    assert evaluating.data == data  # the last to write holds the whole file
+
+
 def test_parse_args_given_results(tmp_path):
     opts, given, names = parse_args([
         "--study", str(tmp_path), "--stages", "report", "--runs", "m0=a", "m2=b/best.pt",

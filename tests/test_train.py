@@ -69,6 +69,12 @@ def test_resume_reproduces_an_uninterrupted_run(episodes, tmp_path):
     b = load_checkpoint(tmp_path / "b" / "last.pt")["model"]
     for name in a:
         torch.testing.assert_close(a[name], b[name], rtol=0, atol=0, msg=name)
+    # the log too: every row, the validation at the step it stopped at included
+    def logged(run: str) -> list[tuple[str, str]]:
+        with (tmp_path / run / "metrics.csv").open() as f:
+            return [(r["step"], r["val_clean/model_l2_px_mean"]) for r in csv.DictReader(f)]
+
+    assert ("3", "") in logged("a") and logged("b") == logged("a")
 
 
 def test_weight_average_moves_by_one_minus_decay_and_copies_counters():

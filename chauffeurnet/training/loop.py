@@ -131,12 +131,14 @@ class MetricsLog:
         self.writer = None
         if not enabled:
             return
-        if self.path.exists():  # resumed: keep what was logged before the checkpoint's step
+        # Resumed: ``start_step`` steps are done and were logged (the checkpoint is saved after
+        # its step's validation); what a killed run logged after it is dropped, as it reruns.
+        if self.path.exists():
             with self.path.open() as f:
-                self.rows = [r for r in csv.DictReader(f) if int(r["step"]) < start_step]
+                self.rows = [r for r in csv.DictReader(f) if int(r["step"]) <= start_step]
         from torch.utils.tensorboard import SummaryWriter
 
-        self.writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start_step)
+        self.writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start_step + 1)
 
     def log(self, step: int, values: dict[str, float]) -> None:
         if not self.enabled:
