@@ -350,6 +350,20 @@ def test_the_pick_compares_the_last_snapshots_and_later_stages_use_its_choice(tm
         opts.layout.run_dir("m4"), 3))
 
 
+@pytest.mark.parametrize("stage", ["pick", "open_loop", "closed_loop"])
+def test_a_run_still_training_is_neither_picked_nor_measured(tmp_path, stage):
+    """Another invocation trains M4 while this one works on the finished models."""
+    opts = options(tmp_path)
+    finished_study(opts)
+    for path in (opts.layout.open_loop("m4"), opts.layout.closed_loop("m4", "paper") /
+                 "summary.csv"):
+        path.unlink()  # M4's results are still to come
+    fake_run(opts.layout.run_dir("m4"), STEPS - 1)
+    fake_snapshots(opts.layout.run_dir("m4"), [1, 2])
+    with pytest.raises(RuntimeError, match=f"m4: .*last.pt is at step {STEPS - 1} of {STEPS}"):
+        Study(opts, Given(), run_command=never, open_loop=never).run((stage,), ["t"])
+
+
 def test_a_given_run_is_not_picked_from(tmp_path):
     opts = options(tmp_path / "study")
     finished_study(opts)

@@ -63,6 +63,7 @@ from typing import Any
 from omegaconf import OmegaConf
 
 from chauffeurnet.atomic import write_json_atomic
+from chauffeurnet.training.checkpoint import load_checkpoint
 from experiments.paper_ablation import stages as st
 from experiments.paper_ablation.handover import FINGERPRINT_NAME, check_data
 from experiments.paper_ablation.layout import (
@@ -194,6 +195,7 @@ class Study:
             if ("run" in src.given or len(candidates) < 2
                     or st.pick_done(self.layout.pick(model), candidates)):
                 continue
+            self._require_trained(model)
             self._execute(st.pick_command(self.opts, model, candidates))
             picked.append(model)
         self._find_sources()
@@ -201,11 +203,23 @@ class Study:
             return Stage("skipped", "every run picked, given, or without two snapshots")
         return Stage("ran", f"picked {', '.join(picked)}")
 
+    def _require_trained(self, model: str) -> None:
+        """The study's own run has reached --steps: a run still training (in another
+        invocation, or interrupted) is not picked from, measured or evaluated."""
+        run_dir = self.layout.run_dir(model)
+        if ("run" not in self.sources[model].given and (run_dir / "last.pt").exists()
+                and not st.training_done(run_dir, self.opts.steps)):
+            step = int(load_checkpoint(run_dir / "last.pt")["step"])
+            raise RuntimeError(f"{model}: {run_dir / 'last.pt'} is at step {step} of "
+                               f"{self.opts.steps}; finish its training first (the train stage "
+                               f"resumes it)")
+
     def _checkpoint(self, model: str) -> Path:
         checkpoint = self.sources[model].checkpoint
         if not checkpoint.exists():
             raise FileNotFoundError(f"{model}: no checkpoint {checkpoint}; run the train stage "
                                     f"or give one with --runs {model}=PATH")
+        self._require_trained(model)
         return checkpoint
 
     def open_loop(self) -> Stage:
