@@ -31,6 +31,22 @@ def test_evaluate_writes_rows_summary_and_video(tmp_path):
     assert result.summary[0]["episodes"] == 1
 
 
+def test_a_killed_rerun_leaves_no_summary_of_the_earlier_run(tmp_path, monkeypatch):
+    """The study counts an evaluation done by its summary.csv: a rerun stopped part way (a new
+    pick) must not leave the old one beside its partial episodes.csv."""
+    for name in ("summary.csv", "summary.md"):
+        (tmp_path / name).write_text("of an earlier planner")
+
+    def killed(*args):
+        raise KeyboardInterrupt
+        yield
+
+    monkeypatch.setattr(suite, "map_unordered", killed)
+    with pytest.raises(KeyboardInterrupt):
+        evaluate("constant-velocity", ["slow-car"], 2, tmp_path, progress=False)
+    assert not any((tmp_path / name).exists() for name in ("summary.csv", "summary.md"))
+
+
 class BrokenPlanner:
     name = "broken"
 

@@ -7,6 +7,7 @@ import csv
 import json
 import os
 import signal
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -362,6 +363,21 @@ def test_a_run_still_training_is_neither_picked_nor_measured(tmp_path, stage):
     fake_snapshots(opts.layout.run_dir("m4"), [1, 2])
     with pytest.raises(RuntimeError, match=f"m4: .*last.pt is at step {STEPS - 1} of {STEPS}"):
         Study(opts, Given(), run_command=never, open_loop=never).run((stage,), ["t"])
+
+
+@pytest.mark.parametrize("change", ["trained further", "--pick-last 0"])
+def test_an_out_of_date_pick_is_not_used(tmp_path, change):
+    opts = options(tmp_path)
+    finished_study(opts)
+    run_dir = opts.layout.run_dir("m4")
+    candidates = fake_snapshots(run_dir, [1, 2, 3])
+    fake_pick(opts.layout.pick("m4"), candidates, picked=candidates[0])
+    assert Study(opts, Given()).sources["m4"].checkpoint == candidates[0]
+    if change == "trained further":
+        fake_snapshots(run_dir, [4])
+    else:
+        opts = replace(opts, pick_last=0)
+    assert Study(opts, Given()).sources["m4"].checkpoint == run_dir / "best.pt"
 
 
 def test_a_given_run_is_not_picked_from(tmp_path):

@@ -60,10 +60,11 @@ def test_training_logs_and_checkpoints(episodes, tmp_path):
     assert state["step"] == 6 and {"optimizer", "scheduler", "rng", "config"} <= set(state)
 
 
-def test_resume_reproduces_an_uninterrupted_run(episodes, tmp_path):
+@pytest.mark.parametrize("stop_at", [3, 2])  # at a validation step, and between two
+def test_resume_reproduces_an_uninterrupted_run(episodes, tmp_path, stop_at):
     run_training(tiny_cfg(episodes, tmp_path / "a", "experiment=m2"))
-    run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", "stop_at_step=3"))
-    assert load_checkpoint(tmp_path / "b" / "last.pt")["step"] == 3
+    run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", f"stop_at_step={stop_at}"))
+    assert load_checkpoint(tmp_path / "b" / "last.pt")["step"] == stop_at
     run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", "resume=true"))
     a = load_checkpoint(tmp_path / "a" / "last.pt")["model"]
     b = load_checkpoint(tmp_path / "b" / "last.pt")["model"]
@@ -75,6 +76,8 @@ def test_resume_reproduces_an_uninterrupted_run(episodes, tmp_path):
             return [(r["step"], r["val_clean/model_l2_px_mean"]) for r in csv.DictReader(f)]
 
     assert ("3", "") in logged("a") and logged("b") == logged("a")
+    best = [load_checkpoint(tmp_path / run / "best.pt")["step"] for run in ("a", "b")]
+    assert best[0] == best[1]
 
 
 def test_weight_average_moves_by_one_minus_decay_and_copies_counters():

@@ -163,6 +163,8 @@ def evaluate(
     rollout = rollout or RolloutConfig()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    for stale in ("summary.csv", "summary.md"):  # a killed rerun must not look finished
+        (out / stale).unlink(missing_ok=True)
     jobs = []
     for name in scenarios:
         for k in range(episodes):

@@ -253,7 +253,8 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
             raise ValueError(f"init_from={cfg.init_from!r} lacks weights {missing[:5]}")
     resumed: dict[str, Any] = {}
     if cfg.resume and last_path.exists():
-        resumed = load_checkpoint(last_path, device)
+        # on the CPU: the RNG state must stay there; load_state_dict moves the rest over
+        resumed = load_checkpoint(last_path)
         # with a weight average, "model" is the average and "train_model" the raw weights
         model.load_state_dict(resumed.get("train_model", resumed["model"]))
         optimizer.load_state_dict(resumed["optimizer"])
@@ -350,8 +351,11 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
             log.log(done, values)
             bar.set_postfix(loss=f"{float(loss.detach()):.3f}")
             tick, window_samples = now, 0
-        if done % cfg.val_every == 0 or done in (cfg.steps, stop_at):
-            if runtime.is_main:
+        # A stop between validations saves last.pt only: a resumed run then logs, validates
+        # and keeps best.pt exactly as an uninterrupted one.
+        validating = done % cfg.val_every == 0 or done == cfg.steps
+        if (validating or done == stop_at) and runtime.is_main:
+            if validating:
                 metrics = {f"{name}/{k}": v for name, vl in val_loaders.items()
                            for k, v in validate(planning_model, vl, raster, device,
                                                 cfg.val_batches).items()}
@@ -361,12 +365,14 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
                 if score < best:
                     best = score
                     save_checkpoint(best_path, checkpoint_state(done))
-                save_checkpoint(last_path, checkpoint_state(done))
                 if cfg.snapshot_every and done % int(cfg.snapshot_every) == 0:
                     # weights only, for picking a checkpoint in closed loop afterwards
                     save_checkpoint(out_dir / "snapshots" / f"step_{done:06d}.pt",
                                     {"model": planning_model.state_dict(), "step": done,
                                      "config": config, "raster": raster.__dict__})
+            # last: a run killed before it redoes this step, so nothing above is ever missed
+            save_checkpoint(last_path, checkpoint_state(done))
+        if validating or done == stop_at:
             tick = time.perf_counter()
     bar.close()
     log.close()

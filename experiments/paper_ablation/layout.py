@@ -112,13 +112,15 @@ def picked_checkpoint(pick_dir: Path) -> Path | None:
 
 def model_sources(layout: StudyLayout, model: str, run: Path | None = None,
                   open_loop: Path | None = None,
-                  closed_loop: list[Path] | None = None) -> ModelSources:
+                  closed_loop: list[Path] | None = None, use_pick: bool = True
+                  ) -> ModelSources:
     """The study's own files for ``model``, with any of them replaced by given ones. The
-    study's own checkpoint is the one its pick chose, else best.pt."""
+    study's own checkpoint is the one its pick chose (unless ``use_pick`` is false: the pick
+    is out of date or not wanted), else best.pt."""
     run_dir = layout.run_dir(model)
     checkpoint, metrics = (checkpoint_and_metrics(run) if run
                            else (run_dir / "best.pt", run_dir / "metrics.csv"))
-    picked = None if run else picked_checkpoint(layout.pick(model))
+    picked = None if run or not use_pick else picked_checkpoint(layout.pick(model))
     given = {name for name, value in (("run", run), ("open_loop", open_loop),
                                       ("closed_loop", closed_loop)) if value}
     return ModelSources(

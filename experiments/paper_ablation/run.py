@@ -127,11 +127,15 @@ class Study:
         self.commands: list[str] = []
 
     def _find_sources(self) -> None:
-        """Every model's files (the checkpoint: a pick's, once one has run)."""
+        """Every model's files (the checkpoint: its pick's, once the pick ranks the run's
+        current last --pick-last snapshots; an older pick is not used)."""
         g = self.given
         self.sources: dict[str, ModelSources] = {
             m: model_sources(self.layout, m, g.runs.get(m), g.open_loop.get(m),
-                             g.closed_loop.get(m)) for m in MODELS}
+                             g.closed_loop.get(m), use_pick=st.pick_done(
+                                 self.layout.pick(m),
+                                 st.pick_candidates(self.layout.run_dir(m), self.opts.pick_last)))
+            for m in MODELS}
         self.working = {m: self.sources[m] for m in self.opts.models}
 
     def _references(self, given: dict[str, list[Path]]) -> dict[str, list[Path]]:
