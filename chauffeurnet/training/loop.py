@@ -354,7 +354,8 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         # A stop between validations saves last.pt only: a resumed run then logs, validates
         # and keeps best.pt exactly as an uninterrupted one.
         validating = done % cfg.val_every == 0 or done == cfg.steps
-        if (validating or done == stop_at) and runtime.is_main:
+        saving = validating or done == stop_at
+        if saving and runtime.is_main:
             if validating:
                 metrics = {f"{name}/{k}": v for name, vl in val_loaders.items()
                            for k, v in validate(planning_model, vl, raster, device,
@@ -372,7 +373,7 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
                                      "config": config, "raster": raster.__dict__})
             # last: a run killed before it redoes this step, so nothing above is ever missed
             save_checkpoint(last_path, checkpoint_state(done))
-        if validating or done == stop_at:
+        if saving:
             tick = time.perf_counter()
     bar.close()
     log.close()

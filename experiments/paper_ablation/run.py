@@ -63,7 +63,6 @@ from typing import Any
 from omegaconf import OmegaConf
 
 from chauffeurnet.atomic import write_json_atomic
-from chauffeurnet.training.checkpoint import load_checkpoint
 from experiments.paper_ablation import stages as st
 from experiments.paper_ablation.handover import FINGERPRINT_NAME, check_data
 from experiments.paper_ablation.layout import (
@@ -210,10 +209,11 @@ class Study:
     def _require_trained(self, model: str) -> None:
         """The study's own run has reached --steps: a run still training (in another
         invocation, or interrupted) is not picked from, measured or evaluated."""
+        if "run" in self.sources[model].given:
+            return
         run_dir = self.layout.run_dir(model)
-        if ("run" not in self.sources[model].given and (run_dir / "last.pt").exists()
-                and not st.training_done(run_dir, self.opts.steps)):
-            step = int(load_checkpoint(run_dir / "last.pt")["step"])
+        step = st.trained_step(run_dir)  # one read of last.pt
+        if step is not None and step < self.opts.steps:
             raise RuntimeError(f"{model}: {run_dir / 'last.pt'} is at step {step} of "
                                f"{self.opts.steps}; finish its training first (the train stage "
                                f"resumes it)")

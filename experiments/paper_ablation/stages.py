@@ -116,15 +116,21 @@ def collect_command(opts: StudyOptions) -> list[str]:
 
 # --- train -----------------------------------------------------------------------------------
 
+def trained_step(run_dir: Path) -> int | None:
+    """The step of the run's last.pt; None without one (a damaged one raises, naming it)."""
+    last = run_dir / "last.pt"
+    return int(load_checkpoint(last)["step"]) if last.exists() else None
+
+
 def training_done(run_dir: Path, steps: int) -> bool:
     """best.pt exists and last.pt has reached ``steps`` (a shorter run is resumed, not redone)."""
-    last = run_dir / "last.pt"
-    if not (last.exists() and (run_dir / "best.pt").exists()):
+    if not (run_dir / "best.pt").exists():
         return False
     try:
-        return int(load_checkpoint(last)["step"]) >= steps
+        step = trained_step(run_dir)
     except ValueError:  # damaged: training with resume=true will say so
         return False
+    return step is not None and step >= steps
 
 
 def train_command(opts: StudyOptions, models: list[str]) -> list[str]:
