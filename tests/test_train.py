@@ -7,6 +7,7 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
+from chauffeurnet.locking import FolderBusyError, folder_lock
 from chauffeurnet.training.checkpoint import load_checkpoint
 from chauffeurnet.training.ema import WeightAverage
 from chauffeurnet.training.loop import NonFiniteLossError, run_training
@@ -128,6 +129,17 @@ def test_nonfinite_loss_stops_with_saved_state(episodes, tmp_path):
 def test_missing_data_is_named(tmp_path):
     with pytest.raises(FileNotFoundError, match=r"data\.dir"):
         run_training(tiny_cfg(tmp_path / "nothing", tmp_path))
+
+
+def test_a_second_trainer_of_one_out_dir_is_refused_and_changes_nothing(episodes, tmp_path):
+    run_training(tiny_cfg(episodes, tmp_path, "steps=3"))
+    before = {p.name: p.read_bytes() for p in tmp_path.glob("*.pt")}
+    # as a trainer still running in another process holds it
+    with folder_lock(tmp_path), \
+            pytest.raises(FolderBusyError, match=f"{tmp_path}.*trains a model"):
+        run_training(tiny_cfg(episodes, tmp_path, "resume=true"))
+    assert {p.name: p.read_bytes() for p in tmp_path.glob("*.pt")} == before
+    assert run_training(tiny_cfg(episodes, tmp_path, "resume=true"))["step"] == 6
 
 
 def _ddp_worker(rank, world_size, port, episodes, out_dir):

@@ -10,6 +10,7 @@ import csv
 import math
 import multiprocessing
 import time
+from contextlib import nullcontext
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -25,6 +26,7 @@ from chauffeurnet.atomic import atomic_path
 from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig, split_episodes
 from chauffeurnet.data.perturb import PerturbationConfig
+from chauffeurnet.locking import folder_lock
 from chauffeurnet.losses import LossWeights, Targets, total_loss
 from chauffeurnet.model.chauffeurnet import ChauffeurNet
 from chauffeurnet.model.presets import model_preset
@@ -198,7 +200,12 @@ def run_training(cfg: DictConfig) -> dict[str, Any]:
     """Train one model as ``cfg`` says (conf/train.yaml); returns the final metrics."""
     runtime = init_runtime(cfg.device)
     try:
-        return _train(cfg, runtime)
+        # Two processes training into one out_dir would interleave last.pt, best.pt and the
+        # log; the second is refused. Only the main rank writes, so only it holds the lock.
+        lock = (folder_lock(cfg.out_dir, wait=False, purpose="trains a model")
+                if runtime.is_main else nullcontext())
+        with lock:
+            return _train(cfg, runtime)
     finally:
         shutdown(runtime)
 

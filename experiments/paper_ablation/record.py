@@ -10,18 +10,16 @@ last save, so neither erases the other's record.
 from __future__ import annotations
 
 import datetime as dt
-import fcntl
 import json
 import os
 import platform
 import subprocess
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from chauffeurnet.atomic import write_json_atomic
+from chauffeurnet.locking import folder_lock
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -69,19 +67,6 @@ def now_iso() -> str:
 
 def new_record() -> dict[str, Any]:
     return {"created_at": now_iso(), "invocations": [], "stages": {}}
-
-
-@contextmanager
-def folder_lock(folder: Path) -> Iterator[None]:
-    """An exclusive lock on ``folder`` among processes (flock on the folder itself, so no
-    lock file is left behind); released when the block ends or the process dies."""
-    folder.mkdir(parents=True, exist_ok=True)
-    fd = os.open(folder, os.O_RDONLY)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
-    finally:
-        os.close(fd)  # closing the descriptor releases the lock
 
 
 class StudyRecord:
