@@ -2,7 +2,8 @@
 
     python experiments/pick_checkpoint.py outputs/run/snapshots/*.pt outputs/run/best.pt \
         [--scenarios nudge recovery] [--episodes 20] [--seed-offset 100] \
-        [--lookahead-s 0.6] [--out outputs/run/pick]
+        [--lookahead-s 0.6] [--rollout-override +rollout.controller.min_lookahead_m=2.0] \
+        [--out outputs/run/pick]
 
 The open-loop validation error that chooses ``best.pt`` does not rank checkpoints by how they
 drive: neighbouring checkpoints of one run differed by up to 30 points of nudge passes. Each
@@ -12,7 +13,9 @@ paper's 0..19 and the 40 more this project reports), so the pick does not fit th
 evaluation goes to ``OUT/<run>_<checkpoint stem>/`` with the settings it ran under; one already
 there under the same settings is read, not rerun, so a killed pick resumes. The pick: highest
 mean success rate over the scenarios, then the highest lowest rate, then the later checkpoint.
-``OUT/pick.csv`` lists every checkpoint.
+``OUT/pick.csv`` lists every checkpoint. ``--rollout-override`` takes the Hydra overrides of
+conf/evaluate.yaml's ``rollout`` block that ``chauffeurnet.evaluate`` takes, so a checkpoint is
+picked under the rollout settings it will be evaluated under.
 """
 
 from __future__ import annotations
@@ -24,12 +27,17 @@ import json
 from pathlib import Path
 from typing import Any
 
+from hydra import compose, initialize_config_dir
+
 from chauffeurnet.atomic import write_json_atomic, write_text_atomic
+from chauffeurnet.evaluate import rollout_config
 from chauffeurnet.evaluation.outcomes import SUCCESS
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate
 from chauffeurnet.planning.controller import ControllerConfig
 from chauffeurnet.training.checkpoint import load_checkpoint
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
 def success_rates(summary_csv: Path, scenarios: list[str]) -> dict[str, float]:
@@ -47,6 +55,19 @@ def pick_key(row: dict[str, Any], scenarios: list[str]) -> tuple[float, float, i
     return (sum(rates) / len(rates), min(rates), row["step"])
 
 
+def rollout_settings(overrides: list[str], lookahead_s: float) -> RolloutConfig:
+    """conf/evaluate.yaml's ``rollout`` block under ``overrides`` (``rollout.*`` only), with the
+    controller's look-ahead ``lookahead_s``."""
+    stray = [o for o in overrides if not o.lstrip("+").startswith("rollout.")]
+    if stray:
+        raise ValueError(f"--rollout-override {stray}: only rollout.* settings apply to a pick, "
+                         "e.g. +rollout.controller.min_lookahead_m=2.0")
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("evaluate", overrides=[
+            *overrides, f"++rollout.controller.lookahead_time_s={lookahead_s}"])
+    return rollout_config(cfg.rollout)
+
+
 def run_name(checkpoint: Path) -> str:
     """The run folder's name: the parent of ``snapshots/``, else the checkpoint's folder."""
     folder = checkpoint.resolve().parent
@@ -61,6 +82,10 @@ def main() -> None:
     parser.add_argument("--seed-offset", type=int, default=100)
     parser.add_argument("--lookahead-s", type=float, default=ControllerConfig.lookahead_time_s,
                         help="the controller's look-ahead time")
+    parser.add_argument("--rollout-override", nargs="+", action="extend", default=[],
+                        metavar="rollout.KEY=VALUE",
+                        help="Hydra overrides of conf/evaluate.yaml's rollout block, as "
+                             "chauffeurnet.evaluate takes them")
     parser.add_argument("--evaluation-episodes", type=int, default=60,
                         help="the evaluation seeds 0..N-1, which tuning must not touch")
     parser.add_argument("--workers", type=int, default=1)
@@ -73,7 +98,9 @@ def main() -> None:
     out = args.out or args.checkpoints[0].parent / "pick"
     settings = {"scenarios": args.scenarios, "episodes": args.episodes,
                 "seed_offset": args.seed_offset, "lookahead_time_s": args.lookahead_s}
-    rollout = RolloutConfig(controller=ControllerConfig(lookahead_time_s=args.lookahead_s))
+    if args.rollout_override:  # only then: picks made before the option keep their settings
+        settings["rollout_overrides"] = args.rollout_override
+    rollout = rollout_settings(args.rollout_override, args.lookahead_s)
     rows = []
     for checkpoint in args.checkpoints:
         step = int(load_checkpoint(checkpoint)["step"])  # also names a bad file early

@@ -220,6 +220,13 @@ def test_the_commands_compose_with_the_project_configs(tmp_path):
             assert cfg.rollout.controller.min_lookahead_m == 2.0 and cfg.compare_to_expert
             assert cfg.rollout.controller.get("lookahead_time_s") == lookahead  # M4's only
             assert cfg.rollout.controller.get("min_speed_mps") == min_speed  # the prefixed one
+        # the pick runs under the same rollout settings; other overrides are not its business
+        opts = replace(opts, eval_args=(*opts.eval_args, "m4:threads=2"))
+        pick = stages.pick_command(opts, "m4", [tmp_path / "a.pt"])
+        assert pick[pick.index("--rollout-override") + 1:] == [
+            "+rollout.controller.min_lookahead_m=2.0", "+rollout.controller.min_speed_mps=1.0"]
+        assert "--rollout-override" not in stages.pick_command(
+            replace(opts, eval_args=("threads=2",)), "m0", [tmp_path / "a.pt"])
         cfg = compose("collect", overrides=stages.collect_command(opts)[3:],
                       return_hydra_config=True)
         assert cfg.episodes == 448 and cfg.out_dir == str(tmp_path / "data")

@@ -66,3 +66,27 @@ def test_tuning_seeds_must_not_overlap_the_evaluation_seeds(tmp_path, monkeypatc
     monkeypatch.setattr(sys, "argv", ["pick", str(tmp_path / "x.pt"), "--seed-offset", "20"])
     with pytest.raises(SystemExit):
         pick_checkpoint.main()
+
+
+def test_a_pick_runs_under_the_rollout_overrides_it_is_given(tmp_path, monkeypatch):
+    checkpoint = tmp_path / "run" / "best.pt"
+    save_checkpoint(checkpoint, {"model": {}, "config": {}, "step": 7})
+    used = []
+
+    def evaluate(planner, scenarios, episodes, out_dir, *args, rollout, **kwargs):
+        used.append(rollout)
+        write_summary(out_dir, 50.0, 50.0)  # as the suite writes it
+
+    monkeypatch.setattr(pick_checkpoint, "evaluate", evaluate)
+    monkeypatch.setattr(sys, "argv", [
+        "pick", str(checkpoint), "--out", str(tmp_path / "pick"), "--lookahead-s", "0.6",
+        "--rollout-override", "+rollout.controller.min_lookahead_m=2.0", "rollout.plan_dt_s=0.4"])
+    pick_checkpoint.main()
+    (rollout,) = used
+    assert rollout.plan_dt_s == 0.4 and rollout.controller.min_lookahead_m == 2.0
+    assert rollout.controller.lookahead_time_s == 0.6
+    settings = json.loads((tmp_path / "pick" / "run_best" / "pick_settings.json").read_text())
+    assert settings["rollout_overrides"] == [
+        "+rollout.controller.min_lookahead_m=2.0", "rollout.plan_dt_s=0.4"]
+    with pytest.raises(ValueError, match="only rollout"):
+        pick_checkpoint.rollout_settings(["episodes=3"], 0.4)

@@ -363,7 +363,7 @@ def parse_args(argv: list[str]) -> tuple[st.StudyOptions, Given, tuple[str, ...]
     add("--eval-arg", nargs="+", action="extend", default=[], metavar="[MODEL:]KEY=VALUE",
         help="any further Hydra override of every model's closed-loop run, or of one model's "
              "with a MODEL: prefix, e.g. m4:+rollout.controller.min_lookahead_m=2.0 "
-             "(look-ahead times: --lookahead)")
+             "(look-ahead times: --lookahead); the rollout.* ones apply to the pick too")
     add("--lookahead", nargs="+", default=[f"{m}={s}" for m, s in d.lookahead_s],
         metavar="MODEL=SECONDS", help="the tracking controller's look-ahead of these models "
         "(the others: its default 0.4 s); replaces the default list")

@@ -60,7 +60,8 @@ class StudyOptions:
     train_args: tuple[str, ...] = ()  # further Hydra overrides of every training run
     eval_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each of the paper's scenarios
     rest_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each other scenario
-    # further Hydra overrides of the models' closed-loop runs (not the references'):
+    # further Hydra overrides of the models' closed-loop runs (not the references'), and their
+    # rollout.* ones of the models' picks:
     # "KEY=VALUE" for every model, "MODEL:KEY=VALUE" for one, e.g.
     # "m4:+rollout.controller.min_lookahead_m=2.0"
     eval_args: tuple[str, ...] = ()
@@ -182,7 +183,15 @@ def pick_command(opts: StudyOptions, model: str, candidates: list[Path]) -> list
             "--episodes", str(opts.pick_episodes), "--seed-offset", str(opts.pick_seed_offset),
             "--evaluation-episodes", str(opts.eval_episodes), "--workers", str(opts.eval_workers),
             "--out", str(opts.layout.pick(model)),
-            *lookahead_args(opts, model, "--lookahead-s=")]
+            *lookahead_args(opts, model, "--lookahead-s="), *pick_rollout_args(opts, model)]
+
+
+def pick_rollout_args(opts: StudyOptions, model: str) -> list[str]:
+    """``model``'s rollout.* evaluation overrides, so it is picked as it will be evaluated
+    (the others, such as threads or device, do not change how it drives)."""
+    rollout = [arg for arg in model_eval_args(opts.eval_args, model)
+               if arg.lstrip("+").startswith("rollout.")]
+    return ["--rollout-override", *rollout] if rollout else []
 
 
 # --- open loop -------------------------------------------------------------------------------
