@@ -189,6 +189,45 @@ def test_closed_loop_runs_only_the_missing_evaluations(tmp_path):
     assert "episodes=1" in command and f"out_dir={opts.layout.closed_loop('m0', 'rest')}" in command
 
 
+def test_results_of_a_rewritten_checkpoint_or_under_other_options_are_made_again(tmp_path):
+    opts = replace(options(tmp_path), models=("m4",))
+    finished_study(opts)  # made before results recorded their source: they stand
+    best = opts.layout.run_dir("m4") / "best.pt"
+    evaluated, measured = [], []
+
+    def run(command, env):
+        out_dir = Path(next(c for c in command if c.startswith("out_dir="))[len("out_dir="):])
+        evaluated.append((out_dir.name, command))
+        scenarios, episodes = ((PAPER_SCENARIOS, 2) if out_dir.name == "paper"
+                               else (stages.REST_SCENARIOS, 1))
+        fake_evaluation(out_dir, scenarios, episodes, str(best))
+
+    def study(opts: StudyOptions) -> None:
+        evaluated.clear()
+        measured.clear()
+        Study(opts, Given(), run_command=run,
+              open_loop=lambda c, d: measured.append(c) or {"clean": {}, "perturbed": {}}
+              ).run(("open_loop", "closed_loop"), ["t"])
+
+    study(opts)
+    assert evaluated == [] and measured == []
+    opts.layout.open_loop("m4").unlink()
+    for part in ("paper", "rest"):
+        (opts.layout.closed_loop("m4", part) / "summary.csv").unlink()
+    study(opts)  # made again, now with their sources
+    assert [part for part, _ in evaluated] == ["paper", "rest"] and measured == [best]
+    study(opts)
+    assert evaluated == [] and measured == []
+    slower = replace(opts, lookahead_s=(("m4", 0.8),))
+    study(slower)  # other evaluation options: evaluated again, not measured
+    assert len(evaluated) == 2 and measured == []
+    assert all("++rollout.controller.lookahead_time_s=0.8" in c for _, c in evaluated)
+    fake_run(opts.layout.run_dir("m4"), STEPS + 2)  # trained further: best.pt rewritten
+    study(slower)
+    assert len(evaluated) == 2 and measured == [best]
+    assert json.loads(opts.layout.open_loop("m4").read_text())["checkpoint_step"] == STEPS + 2
+
+
 def test_a_stage_that_needs_a_checkpoint_names_the_way_to_get_one(tmp_path):
     opts = options(tmp_path)
     with pytest.raises(FileNotFoundError, match=r"m0: no checkpoint .*--runs m0=PATH"):

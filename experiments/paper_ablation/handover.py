@@ -18,9 +18,10 @@ stages compare them with the fingerprint of the data the runs started on
 
 What is carried: study.json, data_fingerprint.json, every run's last.pt, metrics.csv, best.pt
 (its planning weights only: chauffeurnet.training.export) and the snapshots its pick compares,
-the picks' CSVs, the open-loop JSON and the closed-loop CSVs (not the GIFs). Paths inside them
-name the study's folder, so import into a folder of the same absolute path; elsewhere the study
-finds its picks and evaluations stale (they name other checkpoints) and makes them again.
+the picks' CSVs, the open-loop JSON, and the closed-loop CSVs and sources (not the GIFs). Paths
+inside them name the study's folder, so import into a folder of the same absolute path;
+elsewhere the study finds its picks and evaluations stale (they name other checkpoints) and
+makes them again.
 """
 
 from __future__ import annotations
@@ -43,7 +44,8 @@ from experiments.paper_ablation.layout import StudyLayout, pick_rows
 
 FINGERPRINT_NAME = "data_fingerprint.json"
 # The later stages' results that are small and that a resumed study would otherwise redo.
-RESULT_PATTERNS = ("pick/*/pick.csv", "open_loop/*.json", "closed_loop/**/*.csv")
+RESULT_PATTERNS = ("pick/*/pick.csv", "open_loop/*.json", "closed_loop/**/*.csv",
+                   f"closed_loop/**/{st.SOURCE_NAME}")
 
 
 def episode_digest(path: Path) -> str:

@@ -242,8 +242,9 @@ class Study:
                                                                  src.open_loop_json))
             print(f"[paper_ablation] open loop of {model} (as {line})", flush=True)
             self.commands.append(line)
-            write_json_atomic(src.open_loop_json, {**self.open_loop_fn(checkpoint, data),
-                                                   "checkpoint": str(checkpoint)})
+            write_json_atomic(src.open_loop_json, {
+                **self.open_loop_fn(checkpoint, data), "checkpoint": str(checkpoint),
+                "checkpoint_step": st.checkpoint_step(checkpoint)})
         if not self.commands:
             return Stage("skipped", "every model measured or given")
         return Stage("ran", "in process; each command computes the same")
@@ -259,12 +260,16 @@ class Study:
             for part, (scenarios, episodes) in parts.items():
                 out_dir = self.layout.closed_loop(name, part)
                 planner = spec or str(self.sources[name].checkpoint)
+                source = None if spec else st.evaluation_source(
+                    self.opts, name, self.sources[name].checkpoint)
                 if episodes > 0 and not st.evaluation_done(out_dir, scenarios, episodes,
-                                                           planner):
+                                                           planner, source):
                     if spec is None:
                         self._checkpoint(name)  # one that is missing is named, with the remedy
                     self._execute(st.evaluate_command(self.opts, planner, scenarios, episodes,
                                                       out_dir, model=None if spec else name))
+                    if source is not None:
+                        write_json_atomic(out_dir / st.SOURCE_NAME, source)
         if not self.commands:
             return Stage("skipped", "every evaluation done or given")
         return Stage("ran")

@@ -11,6 +11,7 @@ import shlex
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from chauffeurnet.scenario_names import SCENARIOS
 from chauffeurnet.training.checkpoint import load_checkpoint
@@ -196,14 +197,27 @@ def pick_rollout_args(opts: StudyOptions, model: str) -> list[str]:
 
 # --- open loop -------------------------------------------------------------------------------
 
+def checkpoint_step(checkpoint: Path) -> int | None:
+    """The step ``checkpoint`` was saved at; None where it cannot be read (the stage that
+    uses it then names the problem)."""
+    try:
+        return int(load_checkpoint(checkpoint)["step"])
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 def open_loop_done(path: Path, checkpoint: Path | None = None) -> bool:
     """Both splits measured, and of ``checkpoint`` where the JSON names one (the study's own
-    do: a new pick must be measured again)."""
+    do: a new pick must be measured again), at the step it has now where the JSON records
+    one (a best.pt rewritten by further training must be measured again)."""
     try:
         metrics = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError):
         return False
-    same = checkpoint is None or metrics.get("checkpoint", str(checkpoint)) == str(checkpoint)
+    same = checkpoint is None or (
+        metrics.get("checkpoint", str(checkpoint)) == str(checkpoint)
+        and ("checkpoint_step" not in metrics
+             or metrics["checkpoint_step"] == checkpoint_step(checkpoint)))
     return {"clean", "perturbed"} <= set(metrics) and same
 
 
@@ -217,12 +231,29 @@ def open_loop_equivalent_command(checkpoint: Path, data_dir: Path | None, out_js
 
 # --- closed loop -----------------------------------------------------------------------------
 
+# Beside a model's closed-loop results: what they were made of (evaluation_source).
+SOURCE_NAME = "study_source.json"
+
+
+def evaluation_source(opts: StudyOptions, model: str, checkpoint: Path) -> dict[str, Any]:
+    """The checkpoint, its step and the model's own evaluation overrides: a model's results
+    stand while these stay the same."""
+    return {"checkpoint": str(checkpoint), "step": checkpoint_step(checkpoint),
+            "overrides": model_args(opts, model)}
+
+
 def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int,
-                    planner: str | None = None) -> bool:
+                    planner: str | None = None, source: dict[str, Any] | None = None) -> bool:
     """summary.csv (written last, so only by a finished evaluation) lists every scenario
     with ``episodes`` episodes, and episodes.csv has ``planner``'s episodes only when it is
-    given (a checkpoint picked anew must be evaluated again)."""
+    given (a checkpoint picked anew must be evaluated again). With ``source``, the results'
+    SOURCE_NAME must equal it where they have one (results made before it existed have not):
+    a checkpoint rewritten in place, or changed --eval-arg or --lookahead, is evaluated again."""
     try:
+        recorded = out_dir / SOURCE_NAME
+        if (source is not None and recorded.exists()
+                and json.loads(recorded.read_text()) != source):
+            return False
         with (out_dir / "summary.csv").open() as f:
             counts = {r["scenario"]: int(r["episodes"]) for r in csv.DictReader(f)}
         if planner is not None:
@@ -230,7 +261,7 @@ def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int,
                 planners = {r["planner"] for r in csv.DictReader(f)}
             if planners != {planner}:
                 return False
-    except (OSError, KeyError, ValueError):
+    except (OSError, KeyError, ValueError):  # json.JSONDecodeError is a ValueError
         return False
     return all(counts.get(s) == episodes for s in scenarios)
 
@@ -250,17 +281,21 @@ def model_eval_args(eval_args: tuple[str, ...], model: str | None) -> list[str]:
     return chosen
 
 
+def model_args(opts: StudyOptions, model: str | None) -> list[str]:
+    """The overrides of ``model``'s closed-loop runs (none for a reference planner)."""
+    # "++": set whether or not an --eval-arg set it too
+    return [*model_eval_args(opts.eval_args, model),
+            *lookahead_args(opts, model, "++rollout.controller.lookahead_time_s=")]
+
+
 def evaluate_command(opts: StudyOptions, planner: str, scenarios: tuple[str, ...],
                      episodes: int, out_dir: Path, model: str | None = None) -> list[str]:
     """``model``: the study's model name when ``planner`` is its checkpoint (its ``eval_args``
     apply), None for a reference planner."""
     # Against the expert on the same seed: progress relative to it enters the score.
     compare = planner != "expert"
-    # "++": set whether or not an --eval-arg set it too
-    model_args = [*model_eval_args(opts.eval_args, model),
-                  *lookahead_args(opts, model, "++rollout.controller.lookahead_time_s=")]
     return [sys.executable, "-m", "chauffeurnet.evaluate", f"planner={planner}",
             f"scenarios=[{','.join(scenarios)}]", f"episodes={episodes}", "seed_offset=0",
             f"workers={opts.eval_workers}", f"videos={opts.videos}",
             f"compare_to_expert={str(compare).lower()}", f"device={opts.eval_device}",
-            f"out_dir={out_dir}", *model_args]
+            f"out_dir={out_dir}", *model_args(opts, model)]
