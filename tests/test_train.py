@@ -110,8 +110,7 @@ def test_weight_average_is_saved_resumed_and_snapshotted(episodes, tmp_path):
     snapshots = sorted(p.name for p in (tmp_path / "a" / "snapshots").iterdir())
     assert snapshots == ["step_000003.pt", "step_000006.pt"]
     with pytest.raises(ValueError, match="ema_decay"):  # the average cannot be switched off
-        run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", "resume=true",
-                              "steps=9"))
+        run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m2", "resume=true"))
     with pytest.raises(ValueError, match="snapshot_every=2 must be a multiple of val_every=3"):
         run_training(tiny_cfg(episodes, tmp_path / "c", *options[:2], "snapshot_every=2"))
     last_snapshot = load_checkpoint(tmp_path / "a" / "snapshots" / "step_000006.pt")
@@ -132,7 +131,7 @@ def test_missing_data_is_named(tmp_path):
 
 
 def test_a_second_trainer_of_one_out_dir_is_refused_and_changes_nothing(episodes, tmp_path):
-    run_training(tiny_cfg(episodes, tmp_path, "steps=3"))
+    run_training(tiny_cfg(episodes, tmp_path, "stop_at_step=3"))
     before = {p.name: p.read_bytes() for p in tmp_path.glob("*.pt")}
     # as a trainer still running in another process holds it
     with folder_lock(tmp_path), \
@@ -140,6 +139,12 @@ def test_a_second_trainer_of_one_out_dir_is_refused_and_changes_nothing(episodes
         run_training(tiny_cfg(episodes, tmp_path, "resume=true"))
     assert {p.name: p.read_bytes() for p in tmp_path.glob("*.pt")} == before
     assert run_training(tiny_cfg(episodes, tmp_path, "resume=true"))["step"] == 6
+
+
+def test_a_resume_toward_other_steps_warns_that_the_schedule_changes(episodes, tmp_path):
+    run_training(tiny_cfg(episodes, tmp_path, "steps=4", "stop_at_step=3"))
+    with pytest.warns(UserWarning, match=r"steps=4; resumed with steps=6.*from step 3"):
+        run_training(tiny_cfg(episodes, tmp_path, "resume=true"))
 
 
 def _ddp_worker(rank, world_size, port, episodes, out_dir):

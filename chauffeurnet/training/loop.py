@@ -10,6 +10,7 @@ import csv
 import math
 import multiprocessing
 import time
+import warnings
 from contextlib import nullcontext
 from dataclasses import replace
 from pathlib import Path
@@ -268,6 +269,11 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         scheduler.load_state_dict(resumed["scheduler"])
         set_rng_state(resumed["rng"])
         start_step, best = int(resumed["step"]), float(resumed["best_metric"])
+        trained_toward = resumed["config"].get("steps", cfg.steps)
+        if runtime.is_main and trained_toward != cfg.steps:
+            warnings.warn(f"{last_path} was trained toward steps={trained_toward}; resumed "
+                          f"with steps={cfg.steps}, its learning-rate schedule changes from "
+                          f"step {start_step} on (the cosine ends at steps)", stacklevel=1)
     ema = WeightAverage(model, float(cfg.ema_decay)) if cfg.ema_decay is not None else None
     if resumed and ("train_model" in resumed) != (ema is not None):
         # best_metric and best.pt belong to one kind of model: averaged or raw, not a mix
