@@ -88,6 +88,7 @@ def test_export_carries_what_resumes_the_study_and_import_overwrites_nothing(tmp
     episode(layout.data / "nudge_001000.npz")
     fake_run(layout.run_dir("m4"), 3500, snapshots=(1500, 3000))
     fake_run(layout.run_dir("m0"), 500, snapshots=())
+    fake_run(layout.run_dir("m1"), 4000, snapshots=(1500, 3000))  # finished
     (layout.run_dir("m0") / "snapshots" / "notes.txt").write_text("not carried")
     gif = layout.closed_loop("m4", "paper") / "videos" / "nudge_000.gif"
     gif.parent.mkdir(parents=True)
@@ -100,6 +101,8 @@ def test_export_carries_what_resumes_the_study_and_import_overwrites_nothing(tmp
     assert files_under(carry) == [
         "closed_loop/m4/paper/summary.csv", "data_fingerprint.json",
         "runs/m0/best.pt", "runs/m0/last.pt", "runs/m0/metrics.csv",
+        "runs/m1/best.pt", "runs/m1/last.pt", "runs/m1/metrics.csv",
+        "runs/m1/snapshots/step_001500.pt", "runs/m1/snapshots/step_003000.pt",
         "runs/m4/best.pt", "runs/m4/last.pt", "runs/m4/metrics.csv",
         "runs/m4/snapshots/step_001500.pt", "runs/m4/snapshots/step_003000.pt", "study.json"]
     with pytest.raises(FileExistsError, match="new folder"):
@@ -109,6 +112,9 @@ def test_export_carries_what_resumes_the_study_and_import_overwrites_nothing(tmp
     _, note = handover.import_(carry, new)
     assert torch.load(new / "runs/m4/last.pt")["step"] == 3500
     assert "optimizer" in torch.load(new / "runs/m4/last.pt")  # resumable
+    # a finished run's last.pt only tells the study it is trained: planning weights only
+    finished = torch.load(new / "runs/m1/last.pt", weights_only=False)
+    assert finished["step"] == 4000 and "optimizer" not in finished
     assert "optimizer" not in torch.load(new / "runs/m4/best.pt", weights_only=False)
     assert f"exported from {layout.root}" in note  # another path: picks are made again
     (new / "runs/m4/best.pt").unlink()

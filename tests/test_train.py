@@ -10,6 +10,7 @@ from hydra import compose, initialize_config_dir
 from chauffeurnet.locking import FolderBusyError, folder_lock
 from chauffeurnet.training.checkpoint import load_checkpoint
 from chauffeurnet.training.ema import WeightAverage
+from chauffeurnet.training.export import export_for_planning
 from chauffeurnet.training.loop import NonFiniteLossError, run_training
 from tests.helpers import driving_episode
 
@@ -144,6 +145,13 @@ def test_a_second_trainer_of_one_out_dir_is_refused_and_changes_nothing(episodes
 def test_a_resume_toward_other_steps_warns_that_the_schedule_changes(episodes, tmp_path):
     run_training(tiny_cfg(episodes, tmp_path, "steps=4", "stop_at_step=3"))
     with pytest.warns(UserWarning, match=r"steps=4; resumed with steps=6.*from step 3"):
+        run_training(tiny_cfg(episodes, tmp_path, "resume=true"))
+
+
+def test_a_planning_export_is_not_resumed(episodes, tmp_path):
+    run_training(tiny_cfg(episodes, tmp_path, "stop_at_step=3"))
+    export_for_planning(tmp_path / "last.pt", tmp_path / "last.pt")
+    with pytest.raises(ValueError, match=r"last\.pt holds planning weights only.*init_from="):
         run_training(tiny_cfg(episodes, tmp_path, "resume=true"))
 
 

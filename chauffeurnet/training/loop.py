@@ -263,6 +263,12 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     if cfg.resume and last_path.exists():
         # on the CPU: the RNG state must stay there; load_state_dict moves the rest over
         resumed = load_checkpoint(last_path)
+        if "optimizer" not in resumed:
+            raise ValueError(
+                f"{last_path} holds planning weights only (exported from "
+                f"{resumed.get('exported_from', 'a training checkpoint')}, e.g. a finished run "
+                f"carried by the study's handover): it cannot be resumed. Train on from its "
+                f"weights with init_from={last_path} into another out_dir, or start afresh")
         # with a weight average, "model" is the average and "train_model" the raw weights
         model.load_state_dict(resumed.get("train_model", resumed["model"]))
         optimizer.load_state_dict(resumed["optimizer"])

@@ -16,8 +16,9 @@ stages compare them with the fingerprint of the data the runs started on
         --from experiments/results/paper_ablation_handover --study outputs/paper_ablation
     python -m experiments.paper_ablation.run --study outputs/paper_ablation ...   # continues
 
-What is carried: study.json, data_fingerprint.json, every run's last.pt, metrics.csv, best.pt
-(its planning weights only: chauffeurnet.training.export) and the snapshots its pick compares,
+What is carried: study.json, data_fingerprint.json, every run's last.pt (a finished run's with its
+planning weights only: chauffeurnet.training.export), metrics.csv, best.pt (planning weights
+only) and the snapshots its pick compares,
 the picks' CSVs, the open-loop JSON, and the closed-loop CSVs and sources (not the GIFs). Paths
 inside them name the study's folder, so import into a folder of the same absolute path;
 elsewhere the study finds its picks and evaluations stale (they name other checkpoints) and
@@ -153,12 +154,15 @@ def export(study: Path, to: Path) -> list[Path]:
     if to.exists():
         raise FileExistsError(f"{to} exists; export into a new folder")
     files = carried_files(layout)
+    steps = int(_options(layout).get("steps", st.StudyOptions(study).steps))
     with atomic_dir(to) as tmp:
         for rel in files:
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
-            if rel.parts[0] == "runs" and rel.name == "best.pt":
-                # nothing resumes from best.pt: its planning weights are all it needs, a
-                # fifth of its size
+            if rel.parts[0] == "runs" and (rel.name == "best.pt" or (
+                    rel.name == "last.pt" and (st.trained_step(study / rel.parent) or 0) >= steps)):
+                # Nothing resumes from best.pt, nor the study from a finished run's last.pt
+                # (which tells it the run is trained): their planning weights are all they need,
+                # a quarter of a resumable last.pt. Training refuses to resume such a file.
                 export_for_planning(study / rel, tmp / rel)
             else:
                 shutil.copy2(study / rel, tmp / rel)
