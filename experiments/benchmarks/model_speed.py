@@ -1,13 +1,16 @@
 """Model speed on this machine: parameters, FLOPs, training throughput, planning-step latency.
 
     python experiments/benchmarks/model_speed.py [--rounds 5] [--threads 1 2] [--compile]
-        [--compile-training] [--presets cpu paper]
+        [--compile-training] [--presets cpu paper] [--device cpu] [--batch 16]
+
+    # on a GPU, at the batch of conf/hardware/gpu.yaml
+    python experiments/benchmarks/model_speed.py --device cuda --batch 64 --threads 1
 
 Per preset: parameter count and FLOPs of one sample (FeatureNet + AgentRNN at inference; plus
 PerceptionRNN and Road Mask Net, the training graph), training samples/s (forward + backward +
-Adam step with every loss term, batch 16) and the latency of one planning step (FeatureNet +
-AgentRNN, N = 10, batch 1, ``torch.inference_mode``). The rasterizer's time is not included:
-see the rasterizer's own benchmark.
+Adam step with every loss term, batch 16 unless --batch) and the latency of one planning step
+(FeatureNet + AgentRNN, N = 10, batch 1, ``torch.inference_mode``). The rasterizer's time is
+not included: see the rasterizer's own benchmark.
 
 Variants are timed in interleaved rounds (each round times every variant once) and reported as
 the median over rounds, so load from other processes on the shared cores hits all of them alike.
@@ -37,16 +40,29 @@ from torch.utils.flop_counter import FlopCounterMode
 from chauffeurnet.losses import LossWeights, Targets, total_loss
 from chauffeurnet.model import TRAINING_HEADS, ChauffeurNet, model_preset
 
-TRAIN_BATCH = 16
-GOALS = {"cpu": (50.0, 50.0), "paper": (None, 160.0)}  # (training samples/s, latency ms)
+# The CPU goals, on this project's 2-core CPU: (training samples/s, latency ms)
+GOALS = {"cpu": (50.0, 50.0), "paper": (None, 160.0)}
 
 
-def build(preset: str, channels_last: bool = True) -> ChauffeurNet:
+def build(preset: str, channels_last: bool = True, device: str = "cpu") -> ChauffeurNet:
     torch.manual_seed(0)
-    return ChauffeurNet(**model_preset(preset), channels_last=channels_last)
+    return ChauffeurNet(**model_preset(preset), channels_last=channels_last).to(device)
 
 
-def random_batch(model: ChauffeurNet, batch: int) -> tuple[torch.Tensor, Targets]:
+def synchronized(step: Callable[[], None], device: str) -> Callable[[], None]:
+    """``step``, returning only once a GPU has finished its work (timings count all of it)."""
+    if not device.startswith("cuda"):
+        return step
+
+    def run() -> None:
+        step()
+        torch.cuda.synchronize(device)
+
+    return run
+
+
+def random_batch(model: ChauffeurNet, batch: int, device: str = "cpu"
+                 ) -> tuple[torch.Tensor, Targets]:
     """A uint8 raster and targets with plausible densities (the values do not change speed)."""
     g = torch.Generator().manual_seed(0)
     (height_px, width_px), (h, w), n = model.image_size_px, model.grid_hw, model.num_steps
@@ -61,7 +77,7 @@ def random_batch(model: ChauffeurNet, batch: int) -> tuple[torch.Tensor, Targets
         speeds_mps=torch.rand(batch, n, generator=g) * 30.0,
         valid=torch.ones(batch, n, dtype=torch.bool),
     )
-    return raster, targets
+    return raster.to(device), Targets(**{k: v.to(device) for k, v in vars(targets).items()})
 
 
 def flops_per_sample(model: ChauffeurNet, heads: tuple[str, ...]) -> float:
@@ -73,39 +89,43 @@ def flops_per_sample(model: ChauffeurNet, heads: tuple[str, ...]) -> float:
 
 
 def train_step(
-    preset: str, channels_last: bool, bf16: bool, heads: tuple[str, ...], compiled: bool
+    preset: str, channels_last: bool, bf16: bool, heads: tuple[str, ...], compiled: bool,
+    batch: int, device: str,
 ) -> Callable[[], None]:
     """One optimiser step on a fixed batch, as the trainer will run it."""
-    model = build(preset, channels_last).train()
-    raster, targets = random_batch(model, TRAIN_BATCH)
+    model = build(preset, channels_last, device).train()
+    raster, targets = random_batch(model, batch, device)
     optimizer = torch.optim.Adam(model.parameters(), lr=1e-4)
     forward = torch.compile(model) if compiled else model
     weights = LossWeights() if heads else LossWeights(environment=0.0)
-    generator = torch.Generator().manual_seed(0)
-    imitation_weight = torch.ones(TRAIN_BATCH)
+    generator = torch.Generator(device).manual_seed(0)
+    imitation_weight = torch.ones(batch, device=device)
+    kind = torch.device(device).type
 
     def step() -> None:
-        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        with torch.autocast(kind, dtype=torch.bfloat16, enabled=bf16):
             out = forward(raster, targets.waypoints_px, heads=heads)
         loss, _ = total_loss(out, targets, weights, imitation_weight, 0.5, generator)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
 
-    return step
+    return synchronized(step, device)
 
 
-def plan_step(preset: str, channels_last: bool, bf16: bool, compiled: bool) -> Callable[[], None]:
+def plan_step(preset: str, channels_last: bool, bf16: bool, compiled: bool, device: str
+              ) -> Callable[[], None]:
     """One planning step at batch 1: FeatureNet + AgentRNN (N = 10), decoded waypoints."""
-    model = build(preset, channels_last).eval()
-    raster, _ = random_batch(model, 1)
+    model = build(preset, channels_last, device).eval()
+    raster, _ = random_batch(model, 1, device)
     forward = torch.compile(model) if compiled else model
+    kind = torch.device(device).type
 
     def step() -> None:
-        with torch.inference_mode(), torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        with torch.inference_mode(), torch.autocast(kind, dtype=torch.bfloat16, enabled=bf16):
             forward(raster).waypoints_px.float()
 
-    return step
+    return synchronized(step, device)
 
 
 def median_seconds(
@@ -155,33 +175,43 @@ def report(
 
 
 def benchmark_preset(preset: str, args: argparse.Namespace) -> None:
-    goal_train, goal_latency = GOALS.get(preset, (None, None))
-    threads = torch.get_num_threads()
-    heads = TRAINING_HEADS
+    on_cpu = args.device == "cpu"
+    goal_train, goal_latency = GOALS.get(preset, (None, None)) if on_cpu else (None, None)
+    where = f"{torch.get_num_threads()} threads" if on_cpu else args.device
+    heads, batch, device = TRAINING_HEADS, args.batch, args.device
+
+    def train(channels_last: bool, bf16: bool, heads: tuple[str, ...], compiled: bool = False
+              ) -> Callable[[], None]:
+        return train_step(preset, channels_last, bf16, heads, compiled, batch, device)
+
+    def plan(channels_last: bool, bf16: bool, compiled: bool = False) -> Callable[[], None]:
+        return plan_step(preset, channels_last, bf16, compiled, device)
+
     train_variants = {
-        "eager fp32 NCHW (baseline)": train_step(preset, False, False, heads, False),
-        "eager fp32 channels_last": train_step(preset, True, False, heads, False),
-        "eager bf16 channels_last": train_step(preset, True, True, heads, False),
-        "eager bf16 channels_last, no aux": train_step(preset, True, True, (), False),
+        "eager fp32 NCHW (baseline)": train(False, False, heads),
+        "eager fp32 channels_last": train(True, False, heads),
+        "eager bf16 channels_last": train(True, True, heads),
+        "eager bf16 channels_last, no aux": train(True, True, ()),
     }
     if args.compile_training:
-        train_variants["compiled bf16 channels_last"] = train_step(preset, True, True, heads, True)
+        train_variants["compiled bf16 channels_last"] = train(True, True, heads, True)
     seconds = median_seconds(train_variants, args.rounds, calls=2)
     report(
-        f"training, {preset}, {threads} threads (all heads; 'no aux' = M0/M1, no auxiliary head)",
+        f"training, {preset}, batch {batch}, {where} (all heads; 'no aux' = M0/M1, no "
+        "auxiliary head)",
         seconds,
-        TRAIN_BATCH,
+        batch,
         goal_train,
     )
     plan_variants = {
-        "eager fp32 NCHW (baseline)": plan_step(preset, False, False, False),
-        "eager fp32 channels_last": plan_step(preset, True, False, False),
-        "eager bf16 channels_last": plan_step(preset, True, True, False),
+        "eager fp32 NCHW (baseline)": plan(False, False),
+        "eager fp32 channels_last": plan(True, False),
+        "eager bf16 channels_last": plan(True, True),
     }
     if args.compile:
-        plan_variants["compiled fp32 channels_last"] = plan_step(preset, True, False, True)
+        plan_variants["compiled fp32 channels_last"] = plan(True, False, True)
     seconds = median_seconds(plan_variants, args.rounds, calls=10)
-    report(f"planning step latency, batch 1, {preset}, {threads} threads", seconds, 1, goal_latency)
+    report(f"planning step latency, batch 1, {preset}, {where}", seconds, 1, goal_latency)
 
 
 def main() -> None:
@@ -194,9 +224,14 @@ def main() -> None:
     # compiling the training graph (10 unrolled steps, forward and backward) took 256 s on the
     # 2-core CPU and was no faster afterwards, so it has its own flag
     parser.add_argument("--compile-training", action="store_true")
+    parser.add_argument("--device", default="cpu", help="cpu, cuda or cuda:N")
+    parser.add_argument("--batch", type=int, default=16, help="training batch")
     args = parser.parse_args()
+    if args.device != "cpu" and not torch.cuda.is_available():
+        parser.error(f"--device {args.device}: no CUDA device is available")
+    gpu = f", {torch.cuda.get_device_name(args.device)}" if args.device != "cpu" else ""
     print(
-        f"torch {torch.__version__}, batch {TRAIN_BATCH}, "
+        f"torch {torch.__version__}, batch {args.batch}, device {args.device}{gpu}, "
         f"OMP_WAIT_POLICY={os.environ['OMP_WAIT_POLICY']}, {args.rounds} rounds"
     )
     for preset in args.presets:
