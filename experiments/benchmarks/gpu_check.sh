@@ -23,7 +23,10 @@
 #       --platform manylinux_2_28_x86_64 --platform any -d .whl hydra-core==1.3.8 \
 #       omegaconf==2.3.1 gymnasium==1.4.0 farama-notifications==0.0.6
 #   pip wheel --no-deps -w .whl antlr4-python3-runtime==4.9.3   # an sdist only: built here
-# and the call carries .whl and the data folder:
+# A device call carries the whole working tree, at most 64 MiB with the carried paths. At
+# commit 9b75e92 the tracked files alone are 77.5 MB (29 MB of them the study's handover, 28 MB
+# GIFs), so the tree must be slimmed before the call, or a subset of the data carried. Then the
+# call carries .whl and the data folder:
 #   run(command="bash experiments/benchmarks/gpu_check.sh outputs/paper_ablation/data $OUT",
 #       carry=[".whl", "outputs/paper_ablation/data"], timeout_s=540)
 set -euo pipefail
