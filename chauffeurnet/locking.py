@@ -1,5 +1,9 @@
 """Exclusive locks on folders among processes: flock on the folder itself, so no lock file is
-left behind, and a killed holder releases its lock with its descriptors."""
+left behind, and a killed holder releases its lock with its descriptors.
+
+Children forked while a lock is held (DataLoader workers) share its descriptor, so the lock
+lasts until they have ended too; a killed trainer's workers end within seconds. flock is
+local to one machine: on NFS it may not exclude another machine's processes."""
 
 from __future__ import annotations
 
