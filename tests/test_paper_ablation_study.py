@@ -384,6 +384,7 @@ def test_the_pick_compares_the_last_snapshots_and_later_stages_use_its_choice(tm
     pick, *evaluations = calls
     assert pick[2:5] == [str(p) for p in (snapshots[3], snapshots[1], snapshots[2])]
     assert "--lookahead-s=0.6" in pick  # M4's own look-ahead; the seeds clear of 0..19
+    assert "--redo-stale" in pick  # evaluations under other options are made again
     assert pick[pick.index("--seed-offset") + 1] == "100"
     assert measured == [snapshots[1]]  # only M4, now of its pick
     assert json.loads(opts.layout.open_loop("m4").read_text())["checkpoint"] == str(snapshots[1])
@@ -411,19 +412,35 @@ def test_a_run_still_training_is_neither_picked_nor_measured(tmp_path, stage):
         Study(opts, Given(), run_command=never, open_loop=never).run((stage,), ["t"])
 
 
-@pytest.mark.parametrize("change", ["trained further", "--pick-last 0"])
+@pytest.mark.parametrize("change", ["trained further", "--pick-last 0", "another look-ahead",
+                                    "a rollout --eval-arg"])
 def test_an_out_of_date_pick_is_not_used(tmp_path, change):
     opts = options(tmp_path)
     finished_study(opts)
     run_dir = opts.layout.run_dir("m4")
     candidates = fake_snapshots(run_dir, [1, 2, 3])
     fake_pick(opts.layout.pick("m4"), candidates, picked=candidates[0])
+    write_json_atomic(opts.layout.pick("m4") / stages.PICK_INPUTS_NAME,  # as the pick records
+                      stages.pick_inputs(opts, "m4", candidates))
     assert Study(opts, Given()).sources["m4"].checkpoint == candidates[0]
+    # a change to an override that is not a rollout setting keeps the pick
+    assert Study(replace(opts, eval_args=("m4:threads=2",)), Given()
+                 ).sources["m4"].checkpoint == candidates[0]
     if change == "trained further":
         fake_snapshots(run_dir, [4])
-    else:
+    elif change == "--pick-last 0":
         opts = replace(opts, pick_last=0)
+    elif change == "another look-ahead":
+        opts = replace(opts, lookahead_s=(("m4", 0.8),))
+    else:
+        opts = replace(opts, eval_args=("m4:+rollout.controller.min_lookahead_m=2.0",))
     assert Study(opts, Given()).sources["m4"].checkpoint == run_dir / "best.pt"
+
+
+def test_the_pick_records_its_inputs_under_the_name_the_study_reads():
+    from experiments import pick_checkpoint
+
+    assert stages.PICK_INPUTS_NAME == pick_checkpoint.INPUTS_NAME
 
 
 def test_a_given_run_is_not_picked_from(tmp_path):

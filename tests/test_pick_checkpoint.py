@@ -85,8 +85,27 @@ def test_a_pick_runs_under_the_rollout_overrides_it_is_given(tmp_path, monkeypat
     (rollout,) = used
     assert rollout.plan_dt_s == 0.4 and rollout.controller.min_lookahead_m == 2.0
     assert rollout.controller.lookahead_time_s == 0.6
-    settings = json.loads((tmp_path / "pick" / "run_best" / "pick_settings.json").read_text())
+    folder = tmp_path / "pick" / "run_best"
+    settings = json.loads((folder / "pick_settings.json").read_text())
     assert settings["rollout_overrides"] == [
         "+rollout.controller.min_lookahead_m=2.0", "rollout.plan_dt_s=0.4"]
+    inputs = json.loads((tmp_path / "pick" / pick_checkpoint.INPUTS_NAME).read_text())
+    assert inputs["lookahead_s"] == 0.6 and inputs["checkpoints"] == [str(checkpoint)]
+    # without --lookahead-s an override's look-ahead holds, as in the evaluation
+    assert pick_checkpoint.rollout_settings(
+        ["++rollout.controller.lookahead_time_s=0.5"]).controller.lookahead_time_s == 0.5
     with pytest.raises(ValueError, match="only rollout"):
         pick_checkpoint.rollout_settings(["episodes=3"], 0.4)
+
+    # under other settings: stop, or with --redo-stale evaluate again and keep the old aside
+    monkeypatch.setattr(sys, "argv", ["pick", str(checkpoint), "--out", str(tmp_path / "pick")])
+    with pytest.raises(ValueError, match=r"other settings.*--redo-stale"):
+        pick_checkpoint.main()
+    assert len(used) == 1
+    monkeypatch.setattr(sys, "argv", ["pick", str(checkpoint), "--out", str(tmp_path / "pick"),
+                                      "--redo-stale"])
+    pick_checkpoint.main()
+    assert len(used) == 2 and used[1].controller.lookahead_time_s == 0.4
+    assert json.loads((folder / "pick_settings.json").read_text())["lookahead_time_s"] == 0.4
+    (aside,) = (tmp_path / "pick").glob("run_best.settings-*")
+    assert json.loads((aside / "pick_settings.json").read_text()) == settings

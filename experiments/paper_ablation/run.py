@@ -17,14 +17,19 @@ there, so the same command continues a study that was interrupted:
                (experiments/pick_checkpoint.py; the evaluation seeds are never used), and the
                best one stands for the model from then on. Without two snapshots (or with
                --pick-last 0) the model is best.pt, the lowest validation loss. Done:
-               pick/MODEL/pick.csv ranks the run's current candidates.
+               pick/MODEL/pick.csv ranks the run's current candidates, and its
+               pick_inputs.json (where there is one) has the current look-ahead and rollout.*
+               --eval-arg overrides.
   open_loop    per model, chauffeurnet.training.open_loop.open_loop_metrics of its checkpoint on the
-               whole validation split, clean and perturbed (Figure 8). Done: open_loop/MODEL.json.
+               whole validation split, clean and perturbed (Figure 8). Done: open_loop/MODEL.json
+               of the checkpoint at its current step.
   closed_loop  per model, `python -m chauffeurnet.evaluate` of its checkpoint on nudge, recovery and
                slow car (seeds 0..19, Figure 7) and on the rest of the suite; with
                --evaluate-references also the expert and constant velocity; --eval-arg
                passes further overrides to the models' runs, all or one (e.g. M4's
-               look-ahead). Done: a summary.csv with every scenario at the episodes asked for.
+               look-ahead). Done: a summary.csv with every scenario at the episodes asked for,
+               and a study_source.json (where there is one) with the checkpoint's current step
+               and the model's current overrides.
   report       report/report.md with Figure 7 (table, CSV, chart), Figure 8, the whole suite
                beside the expert, constant velocity and behavioural cloning, training curves
                and the study record. Always rebuilt (it only reads).
@@ -127,15 +132,19 @@ class Study:
 
     def _find_sources(self) -> None:
         """Every model's files (the checkpoint: its pick's, once the pick ranks the run's
-        current last --pick-last snapshots; an older pick is not used)."""
+        current last --pick-last snapshots under the current options; an older pick is not
+        used)."""
         g = self.given
         self.sources: dict[str, ModelSources] = {
             m: model_sources(self.layout, m, g.runs.get(m), g.open_loop.get(m),
-                             g.closed_loop.get(m), use_pick=st.pick_done(
-                                 self.layout.pick(m),
-                                 st.pick_candidates(self.layout.run_dir(m), self.opts.pick_last)))
+                             g.closed_loop.get(m), use_pick=self._pick_current(m))
             for m in MODELS}
         self.working = {m: self.sources[m] for m in self.opts.models}
+
+    def _pick_current(self, model: str) -> bool:
+        candidates = st.pick_candidates(self.layout.run_dir(model), self.opts.pick_last)
+        return bool(candidates) and st.pick_done(
+            self.layout.pick(model), candidates, st.pick_inputs(self.opts, model, candidates))
 
     def _references(self, given: dict[str, list[Path]]) -> dict[str, list[Path]]:
         references = {name: [path] for name, path in COMMITTED_REFERENCES.items()}
@@ -195,8 +204,7 @@ class Study:
         picked = []
         for model, src in self.working.items():
             candidates = st.pick_candidates(self.layout.run_dir(model), self.opts.pick_last)
-            if ("run" in src.given or len(candidates) < 2
-                    or st.pick_done(self.layout.pick(model), candidates)):
+            if "run" in src.given or len(candidates) < 2 or self._pick_current(model):
                 continue
             self._require_trained(model)
             self._execute(st.pick_command(self.opts, model, candidates))
@@ -242,9 +250,10 @@ class Study:
                                                                  src.open_loop_json))
             print(f"[paper_ablation] open loop of {model} (as {line})", flush=True)
             self.commands.append(line)
+            step = st.checkpoint_step(checkpoint)  # before: a rewrite meanwhile is noticed
             write_json_atomic(src.open_loop_json, {
                 **self.open_loop_fn(checkpoint, data), "checkpoint": str(checkpoint),
-                "checkpoint_step": st.checkpoint_step(checkpoint)})
+                "checkpoint_step": step})
         if not self.commands:
             return Stage("skipped", "every model measured or given")
         return Stage("ran", "in process; each command computes the same")

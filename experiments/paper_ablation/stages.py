@@ -22,6 +22,7 @@ from experiments.paper_ablation.record import REPO
 REST_SCENARIOS = tuple(s for s in SCENARIOS if s not in PAPER_SCENARIOS)
 # Where models differ: every model passes slow car (README, Results).
 PICK_SCENARIOS = ("nudge", "recovery")
+PICK_INPUTS_NAME = "pick_inputs.json"  # experiments/pick_checkpoint.py's record of its inputs
 # The fastest training setting on the 2-core CPU (README, Train): threads that spin while
 # waiting would steal the data-loader worker's core.
 TRAIN_ENV = {"OMP_WAIT_POLICY": "PASSIVE"}
@@ -166,10 +167,21 @@ def pick_candidates(run_dir: Path, last: int) -> list[Path]:
     return snapshots[-last:] if last > 0 else []
 
 
-def pick_done(pick_dir: Path, candidates: list[Path]) -> bool:
-    """pick.csv ranks exactly these candidates (a run trained further has new ones)."""
+def pick_done(pick_dir: Path, candidates: list[Path], inputs: dict[str, Any] | None = None
+              ) -> bool:
+    """pick.csv ranks exactly these candidates (a run trained further has new ones), and with
+    ``inputs`` the pick's recorded inputs equal them where it has a record (picks made before
+    the record existed have none): a pick under another look-ahead or rollout override is
+    made again."""
     listed = sorted(Path(r["checkpoint"]).resolve() for r in pick_rows(pick_dir))
-    return bool(candidates) and listed == sorted(c.resolve() for c in candidates)
+    if not candidates or listed != sorted(c.resolve() for c in candidates):
+        return False
+    recorded = pick_dir / PICK_INPUTS_NAME
+    try:
+        return inputs is None or not recorded.exists() or json.loads(
+            recorded.read_text()) == inputs
+    except (OSError, json.JSONDecodeError):
+        return False
 
 
 def lookahead_args(opts: StudyOptions, model: str | None, option: str) -> list[str]:
@@ -178,21 +190,31 @@ def lookahead_args(opts: StudyOptions, model: str | None, option: str) -> list[s
     return [] if lookahead is None else [f"{option}{lookahead}"]
 
 
+def pick_rollout_overrides(opts: StudyOptions, model: str) -> list[str]:
+    """``model``'s rollout.* evaluation overrides, so it is picked as it will be evaluated
+    (the others, such as threads or device, do not change how it drives)."""
+    return [arg for arg in model_eval_args(opts.eval_args, model)
+            if arg.lstrip("+~").startswith("rollout.")]
+
+
+def pick_inputs(opts: StudyOptions, model: str, candidates: list[Path]) -> dict[str, Any]:
+    """What pick_command asks, as experiments/pick_checkpoint.py records it."""
+    from experiments import pick_checkpoint  # the suite: only when a pick is checked
+
+    return pick_checkpoint.pick_inputs(
+        candidates, list(PICK_SCENARIOS), opts.pick_episodes, opts.pick_seed_offset,
+        dict(opts.lookahead_s).get(model), pick_rollout_overrides(opts, model))
+
+
 def pick_command(opts: StudyOptions, model: str, candidates: list[Path]) -> list[str]:
+    overrides = pick_rollout_overrides(opts, model)
     return [sys.executable, str(REPO / "experiments/pick_checkpoint.py"),
             *map(str, candidates), "--scenarios", *PICK_SCENARIOS,
             "--episodes", str(opts.pick_episodes), "--seed-offset", str(opts.pick_seed_offset),
             "--evaluation-episodes", str(opts.eval_episodes), "--workers", str(opts.eval_workers),
-            "--out", str(opts.layout.pick(model)),
-            *lookahead_args(opts, model, "--lookahead-s="), *pick_rollout_args(opts, model)]
-
-
-def pick_rollout_args(opts: StudyOptions, model: str) -> list[str]:
-    """``model``'s rollout.* evaluation overrides, so it is picked as it will be evaluated
-    (the others, such as threads or device, do not change how it drives)."""
-    rollout = [arg for arg in model_eval_args(opts.eval_args, model)
-               if arg.lstrip("+").startswith("rollout.")]
-    return ["--rollout-override", *rollout] if rollout else []
+            "--out", str(opts.layout.pick(model)), "--redo-stale",
+            *lookahead_args(opts, model, "--lookahead-s="),
+            *(["--rollout-override", *overrides] if overrides else [])]
 
 
 # --- open loop -------------------------------------------------------------------------------
