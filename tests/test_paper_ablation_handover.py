@@ -22,10 +22,12 @@ def episode(path: Path, speed_mps: float = 10.0, compressed: bool = True) -> Non
     save(path, ego=np.full((3, 6), speed_mps), flags=np.zeros((3, 3), bool))
 
 
-def fake_run(run_dir: Path, step: int, snapshots: tuple[int, ...] = ()) -> None:
+def fake_run(run_dir: Path, step: int, snapshots: tuple[int, ...] = (),
+             config: dict | None = None) -> None:
     (run_dir / "snapshots").mkdir(parents=True, exist_ok=True)
     for name in ("last.pt", "best.pt"):
-        torch.save({"model": {}, "optimizer": {}, "config": {}, "step": step}, run_dir / name)
+        torch.save({"model": {}, "optimizer": {}, "config": config or {}, "step": step},
+                   run_dir / name)
     (run_dir / "metrics.csv").write_text("step,loss\n500,1.0\n")
     for k in snapshots:
         torch.save({"model": {}, "step": k}, run_dir / "snapshots" / f"step_{k:06d}.pt")
@@ -89,20 +91,25 @@ def test_export_carries_what_resumes_the_study_and_import_overwrites_nothing(tmp
     fake_run(layout.run_dir("m4"), 3500, snapshots=(1500, 3000))
     fake_run(layout.run_dir("m0"), 500, snapshots=())
     fake_run(layout.run_dir("m1"), 4000, snapshots=(1500, 3000))  # finished
+    # at the study's --steps, but trained toward more by an earlier invocation: resumable
+    fake_run(layout.run_dir("m2"), 4000, config={"steps": 8000})
     (layout.run_dir("m0") / "snapshots" / "notes.txt").write_text("not carried")
     gif = layout.closed_loop("m4", "paper") / "videos" / "nudge_000.gif"
     gif.parent.mkdir(parents=True)
     gif.write_bytes(b"GIF89a")
     (gif.parents[1] / "summary.csv").write_text("scenario,episodes\nnudge,20\n")
+    (gif.parents[1] / "study_source.json").write_text('{"step": 3500}')
 
     carry = tmp_path / "carry"
     handover.export(layout.root, carry)
     # the episodes and the GIF stay behind; a study older than fingerprints gets one
     assert files_under(carry) == [
-        "closed_loop/m4/paper/summary.csv", "data_fingerprint.json",
+        "closed_loop/m4/paper/study_source.json", "closed_loop/m4/paper/summary.csv",
+        "data_fingerprint.json",
         "runs/m0/best.pt", "runs/m0/last.pt", "runs/m0/metrics.csv",
         "runs/m1/best.pt", "runs/m1/last.pt", "runs/m1/metrics.csv",
         "runs/m1/snapshots/step_001500.pt", "runs/m1/snapshots/step_003000.pt",
+        "runs/m2/best.pt", "runs/m2/last.pt", "runs/m2/metrics.csv",
         "runs/m4/best.pt", "runs/m4/last.pt", "runs/m4/metrics.csv",
         "runs/m4/snapshots/step_001500.pt", "runs/m4/snapshots/step_003000.pt", "study.json"]
     with pytest.raises(FileExistsError, match="new folder"):
@@ -115,6 +122,7 @@ def test_export_carries_what_resumes_the_study_and_import_overwrites_nothing(tmp
     # a finished run's last.pt only tells the study it is trained: planning weights only
     finished = torch.load(new / "runs/m1/last.pt", weights_only=False)
     assert finished["step"] == 4000 and "optimizer" not in finished
+    assert "optimizer" in torch.load(new / "runs/m2/last.pt")
     assert "optimizer" not in torch.load(new / "runs/m4/best.pt", weights_only=False)
     assert f"exported from {layout.root}" in note  # another path: picks are made again
     (new / "runs/m4/best.pt").unlink()

@@ -151,7 +151,7 @@ def test_a_resume_toward_other_steps_warns_that_the_schedule_changes(episodes, t
 def test_a_planning_export_is_not_resumed(episodes, tmp_path):
     run_training(tiny_cfg(episodes, tmp_path, "stop_at_step=3"))
     export_for_planning(tmp_path / "last.pt", tmp_path / "last.pt")
-    with pytest.raises(ValueError, match=r"last\.pt holds planning weights only.*init_from="):
+    with pytest.raises(ValueError, match=r"last\.pt holds planning weights only.*own last\.pt"):
         run_training(tiny_cfg(episodes, tmp_path, "resume=true"))
 
 

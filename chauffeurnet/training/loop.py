@@ -267,8 +267,8 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
             raise ValueError(
                 f"{last_path} holds planning weights only (exported from "
                 f"{resumed.get('exported_from', 'a training checkpoint')}, e.g. a finished run "
-                f"carried by the study's handover): it cannot be resumed. Train on from its "
-                f"weights with init_from={last_path} into another out_dir, or start afresh")
+                f"carried by the study's handover): it cannot be resumed. Resume from the "
+                f"run's own last.pt where it was trained, or start afresh")
         # with a weight average, "model" is the average and "train_model" the raw weights
         model.load_state_dict(resumed.get("train_model", resumed["model"]))
         optimizer.load_state_dict(resumed["optimizer"])

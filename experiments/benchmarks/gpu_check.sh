@@ -55,10 +55,15 @@ echo "== $(date -u +%FT%TZ) commit $(git rev-parse --short HEAD 2>/dev/null || e
     "device $DEVICE, $(nproc) cores, data $DATA_DIR ($(ls "$DATA_DIR" | grep -c '\.npz$') episodes)"
 if [ "$DEVICE" != cpu ]; then nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv; fi
 
+# a missing package fails here in seconds, not after minutes
+python3 -c "import chauffeurnet.train, chauffeurnet.training.loop, hydra, omegaconf, gymnasium"
+
 echo "== 1. model throughput"
+# Not fatal: the trainer's timings below are the point of the call.
 # shellcheck disable=SC2086  # MODEL_PRESETS is a list
 python3 experiments/benchmarks/model_speed.py --device "$DEVICE" --batch 64 --threads 1 \
-    --rounds 3 --presets $MODEL_PRESETS | tee "$RESULTS_DIR/model_speed.txt"
+    --rounds 3 --presets $MODEL_PRESETS | tee "$RESULTS_DIR/model_speed.txt" ||
+    echo "model_speed.py FAILED (above); going on with the training"
 
 echo "== 2. training at hardware=gpu"
 train() {  # NAME EXPERIMENT STEPS [OVERRIDES...]
@@ -91,7 +96,8 @@ import torch
 
 work, steps = Path(sys.argv[1]), int(sys.argv[2])
 last = torch.load(work / "m4" / "last.pt", map_location="cpu", weights_only=False)
-print(f"M4 resumed to step {last['step']} of {steps}: {'ok' if last['step'] == steps else 'FAILED'}")
+resumed = last["step"] == steps
+print(f"M4 resumed to step {last['step']} of {steps}: {'ok' if resumed else 'FAILED'}")
 # The study's GPU run: conf/hardware/gpu.yaml's steps and batch; M0 and M1 train without the
 # environment heads (M0's rate), M2..M4 with them (M4's rate).
 gpu_steps, batch = 20000, 64
@@ -106,4 +112,8 @@ for model in ("m0", "m4"):
           f"(first fifth skipped); {gpu_steps} steps at batch {batch}: {hours[model]:.2f} h")
 print(f"study's training at the GPU preset, one GPU, one model at a time: "
       f"{2 * hours['m0'] + 3 * hours['m4']:.1f} h (2 x M0's rate + 3 x M4's)")
+sys.exit(0 if resumed else 1)
 EOF
+# let tee write the log's end before the script exits
+exec >&- 2>&-
+wait

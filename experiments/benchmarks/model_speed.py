@@ -98,7 +98,7 @@ def train_step(
     optimizer = torch.optim.Adam(model.parameters(), lr=1e-4)
     forward = torch.compile(model) if compiled else model
     weights = LossWeights() if heads else LossWeights(environment=0.0)
-    generator = torch.Generator(device).manual_seed(0)
+    generator = torch.Generator().manual_seed(0)  # a CPU one, as the trainer's: losses draw on it
     imitation_weight = torch.ones(batch, device=device)
     kind = torch.device(device).type
 
@@ -224,9 +224,11 @@ def main() -> None:
     # compiling the training graph (10 unrolled steps, forward and backward) took 256 s on the
     # 2-core CPU and was no faster afterwards, so it has its own flag
     parser.add_argument("--compile-training", action="store_true")
-    parser.add_argument("--device", default="cpu", help="cpu, cuda or cuda:N")
+    parser.add_argument("--device", default="cpu", help="cpu, cuda, cuda:N or auto")
     parser.add_argument("--batch", type=int, default=16, help="training batch")
     args = parser.parse_args()
+    if args.device == "auto":
+        args.device = "cuda" if torch.cuda.is_available() else "cpu"
     if args.device != "cpu" and not torch.cuda.is_available():
         parser.error(f"--device {args.device}: no CUDA device is available")
     gpu = f", {torch.cuda.get_device_name(args.device)}" if args.device != "cpu" else ""

@@ -39,6 +39,7 @@ import numpy as np
 
 from chauffeurnet.atomic import atomic_dir, atomic_path, write_json_atomic
 from chauffeurnet.data.collection import list_episodes
+from chauffeurnet.training.checkpoint import load_checkpoint
 from chauffeurnet.training.export import export_for_planning
 from experiments.paper_ablation import stages as st
 from experiments.paper_ablation.layout import StudyLayout, pick_rows
@@ -144,6 +145,15 @@ def _data_dir(layout: StudyLayout) -> Path:
     return Path(data_dir) if data_dir else layout.data
 
 
+def finished(last: Path, steps: int) -> bool:
+    """``last`` has reached both the study's latest ``steps`` and the steps it was trained
+    toward (a run the study once trained longer is not finished at a later, shorter
+    --steps)."""
+    state = load_checkpoint(last)
+    step = int(state["step"])
+    return step >= steps and step >= int(state.get("config", {}).get("steps", steps))
+
+
 def export(study: Path, to: Path) -> list[Path]:
     """Copy the carried files of ``study`` into the new folder ``to``, made whole: a
     temporary folder beside it, renamed at the end. A study without a data fingerprint (one
@@ -159,7 +169,7 @@ def export(study: Path, to: Path) -> list[Path]:
         for rel in files:
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
             if rel.parts[0] == "runs" and (rel.name == "best.pt" or (
-                    rel.name == "last.pt" and (st.trained_step(study / rel.parent) or 0) >= steps)):
+                    rel.name == "last.pt" and finished(study / rel, steps))):
                 # Nothing resumes from best.pt, nor the study from a finished run's last.pt
                 # (which tells it the run is trained): their planning weights are all they need,
                 # a quarter of a resumable last.pt. Training refuses to resume such a file.
