@@ -16,6 +16,7 @@ import torch
 from hydra import compose, initialize_config_dir
 
 from chauffeurnet.atomic import write_json_atomic
+from experiments import pick_checkpoint
 from experiments.paper_ablation import record, stages
 from experiments.paper_ablation.paper import MODELS, PAPER_SCENARIOS
 from experiments.paper_ablation.record import StudyRecord
@@ -420,7 +421,8 @@ def test_an_out_of_date_pick_is_not_used(tmp_path, change):
     run_dir = opts.layout.run_dir("m4")
     candidates = fake_snapshots(run_dir, [1, 2, 3])
     fake_pick(opts.layout.pick("m4"), candidates, picked=candidates[0])
-    write_json_atomic(opts.layout.pick("m4") / stages.PICK_INPUTS_NAME,  # as the pick records
+    # as the pick records its inputs
+    write_json_atomic(opts.layout.pick("m4") / pick_checkpoint.INPUTS_NAME,
                       stages.pick_inputs(opts, "m4", candidates))
     assert Study(opts, Given()).sources["m4"].checkpoint == candidates[0]
     # a change to an override that is not a rollout setting keeps the pick
@@ -436,11 +438,6 @@ def test_an_out_of_date_pick_is_not_used(tmp_path, change):
         opts = replace(opts, eval_args=("m4:+rollout.controller.min_lookahead_m=2.0",))
     assert Study(opts, Given()).sources["m4"].checkpoint == run_dir / "best.pt"
 
-
-def test_the_pick_records_its_inputs_under_the_name_the_study_reads():
-    from experiments import pick_checkpoint
-
-    assert stages.PICK_INPUTS_NAME == pick_checkpoint.INPUTS_NAME
 
 
 def test_a_given_run_is_not_picked_from(tmp_path):

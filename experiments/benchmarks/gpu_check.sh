@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The prepared GPU check (issue 7: the GPU preset's speed, and how long the study takes there),
 # written to fit one call of a borrowed GPU machine (about 5-8 minutes):
-#   1. model throughput of the paper and cpu presets at batch 64, fp32 and bf16
+#   1. model throughput of the paper and cpu presets at the GPU preset's batch (64), fp32 and
+#      bf16
 #      (model_speed.py --device cuda; no data loading)
 #   2. the real trainer at hardware=gpu (400 x 400, batch 64) on the study's episodes: M4 for
 #      STEPS steps, stopped halfway and resumed (a resume on the GPU), and M0 for STEPS / 2
@@ -57,11 +58,13 @@ if [ "$DEVICE" != cpu ]; then nvidia-smi --query-gpu=name,memory.total,driver_ve
 
 # a missing package fails here in seconds, not after minutes
 python3 -c "import chauffeurnet.train, chauffeurnet.training.loop, hydra, omegaconf, gymnasium"
+BATCH=$(python3 -c "from omegaconf import OmegaConf
+print(OmegaConf.load('conf/hardware/gpu.yaml').batch_size)")  # the trainer's, below
 
 echo "== 1. model throughput"
 # Not fatal: the trainer's timings below are the point of the call.
 # shellcheck disable=SC2086  # MODEL_PRESETS is a list
-python3 experiments/benchmarks/model_speed.py --device "$DEVICE" --batch 64 --threads 1 \
+python3 experiments/benchmarks/model_speed.py --device "$DEVICE" --batch "$BATCH" --threads 1 \
     --rounds 3 --presets $MODEL_PRESETS | tee "$RESULTS_DIR/model_speed.txt" ||
     echo "model_speed.py FAILED (above); going on with the training"
 
@@ -93,6 +96,7 @@ import sys
 from pathlib import Path
 
 import torch
+from omegaconf import OmegaConf
 
 work, steps = Path(sys.argv[1]), int(sys.argv[2])
 last = torch.load(work / "m4" / "last.pt", map_location="cpu", weights_only=False)
@@ -100,7 +104,8 @@ resumed = last["step"] == steps
 print(f"M4 resumed to step {last['step']} of {steps}: {'ok' if resumed else 'FAILED'}")
 # The study's GPU run: conf/hardware/gpu.yaml's steps and batch; M0 and M1 train without the
 # environment heads (M0's rate), M2..M4 with them (M4's rate).
-gpu_steps, batch = 20000, 64
+preset = OmegaConf.load("conf/hardware/gpu.yaml")
+gpu_steps, batch = int(preset.steps), int(preset.batch_size)
 hours = {}
 for model in ("m0", "m4"):
     with (work / model / "metrics.csv").open() as f:

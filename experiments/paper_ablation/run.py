@@ -266,11 +266,11 @@ class Study:
         if self.opts.evaluate_references:
             planners.update(REFERENCE_PLANNERS)
         for name, spec in planners.items():
+            planner = spec or str(self.sources[name].checkpoint)
+            source = None if spec else st.evaluation_source(  # one read of the checkpoint
+                self.opts, name, self.sources[name].checkpoint)
             for part, (scenarios, episodes) in parts.items():
                 out_dir = self.layout.closed_loop(name, part)
-                planner = spec or str(self.sources[name].checkpoint)
-                source = None if spec else st.evaluation_source(
-                    self.opts, name, self.sources[name].checkpoint)
                 if episodes > 0 and not st.evaluation_done(out_dir, scenarios, episodes,
                                                            planner, source):
                     if spec is None:

@@ -22,7 +22,6 @@ from experiments.paper_ablation.record import REPO
 REST_SCENARIOS = tuple(s for s in SCENARIOS if s not in PAPER_SCENARIOS)
 # Where models differ: every model passes slow car (README, Results).
 PICK_SCENARIOS = ("nudge", "recovery")
-PICK_INPUTS_NAME = "pick_inputs.json"  # experiments/pick_checkpoint.py's record of its inputs
 # The fastest training setting on the 2-core CPU (README, Train): threads that spin while
 # waiting would steal the data-loader worker's core.
 TRAIN_ENV = {"OMP_WAIT_POLICY": "PASSIVE"}
@@ -176,10 +175,13 @@ def pick_done(pick_dir: Path, candidates: list[Path], inputs: dict[str, Any] | N
     listed = sorted(Path(r["checkpoint"]).resolve() for r in pick_rows(pick_dir))
     if not candidates or listed != sorted(c.resolve() for c in candidates):
         return False
-    recorded = pick_dir / PICK_INPUTS_NAME
+    if inputs is None:
+        return True
+    from experiments.pick_checkpoint import INPUTS_NAME  # loaded already by pick_inputs
+
+    recorded = pick_dir / INPUTS_NAME
     try:
-        return inputs is None or not recorded.exists() or json.loads(
-            recorded.read_text()) == inputs
+        return not recorded.exists() or json.loads(recorded.read_text()) == inputs
     except (OSError, json.JSONDecodeError):
         return False
 
