@@ -63,3 +63,15 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
 def write_json_atomic(path: str | os.PathLike, data: Any) -> Path:
     """``data`` as indented JSON with a final newline."""
     return write_text_atomic(path, json.dumps(data, indent=1) + "\n")
+
+
+def torch_save_atomic(path: str | os.PathLike, obj: Any) -> Path:
+    """``torch.save(obj)`` to a temporary name, renamed onto ``path``. It writes through an open
+    file: given a path, torch names the zip's root folder after the file, here the random
+    temporary name, so the same state gave different bytes each time (git saw every re-export of
+    unchanged weights as a change); through a file object the root is torch's fixed ``archive``."""
+    import torch  # here, not at the top: most users of this module never need torch
+
+    with atomic_path(path) as tmp, tmp.open("wb") as f:
+        torch.save(obj, f)
+    return Path(path)

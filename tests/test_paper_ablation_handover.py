@@ -4,6 +4,7 @@ fingerprint that guards a resumed run, and export / import of the study's small 
 from __future__ import annotations
 
 import csv
+import filecmp
 import json
 from pathlib import Path
 
@@ -114,6 +115,12 @@ def test_export_carries_what_resumes_the_study_and_import_overwrites_nothing(tmp
         "runs/m4/snapshots/step_001500.pt", "runs/m4/snapshots/step_003000.pt", "study.json"]
     with pytest.raises(FileExistsError, match="new folder"):
         handover.export(layout.root, carry)
+    # a second export of the same study has the same bytes, slimmed checkpoints included, so
+    # replacing a committed export shows unchanged weights as unchanged in git
+    again = tmp_path / "carry_again"
+    handover.export(layout.root, again)
+    assert files_under(again) == files_under(carry)
+    assert all(filecmp.cmp(carry / f, again / f, shallow=False) for f in files_under(carry))
 
     new = tmp_path / "next_machine"
     _, note = handover.import_(carry, new)

@@ -14,7 +14,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from chauffeurnet.atomic import atomic_path
+from chauffeurnet.atomic import torch_save_atomic
 from chauffeurnet.baselines.actions import NUM_CLASSES
 from chauffeurnet.baselines.network import BCNet
 
@@ -130,8 +130,7 @@ def train_classifier(
 
 def save_checkpoint(path: str | Path, model: BCNet, meta: dict) -> None:
     """Weights plus `meta` (config, history); written to a temp name, then renamed."""
-    with atomic_path(path) as tmp:
-        torch.save({"model": model.state_dict(), "meta": meta}, tmp)
+    torch_save_atomic(path, {"model": model.state_dict(), "meta": meta})
 
 
 def load_checkpoint(path: str | Path) -> tuple[BCNet, dict]:

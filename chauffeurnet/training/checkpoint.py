@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from chauffeurnet.atomic import atomic_path
+from chauffeurnet.atomic import torch_save_atomic
 
 
 def rng_state() -> dict[str, Any]:
@@ -31,11 +31,9 @@ def set_rng_state(state: dict[str, Any]) -> None:
 
 
 def save_checkpoint(path: str | os.PathLike, state: dict[str, Any]) -> Path:
-    """torch.save to a temporary file in the same folder, then rename into place."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        torch.save(state, tmp)
-    return path
+    """torch.save to a temporary file in the same folder, then rename into place; the same state
+    gives the same bytes."""
+    return torch_save_atomic(path, state)
 
 
 def load_checkpoint(path: str | os.PathLike, map_location: str | torch.device = "cpu") -> dict:
