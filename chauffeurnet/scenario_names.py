@@ -6,28 +6,33 @@ Names without a namespace are ours; ``stock/<id>`` names a highway-env environme
 
 from __future__ import annotations
 
-SCENARIOS = (
-    "highway",
-    "merge",
-    "roundabout",
-    "signalized-intersection",
-    "curvy-road",
-    "nudge",
-    "slow-car",
-    "recovery",
-)
+# Our scenarios, the one table of them: short name -> the class Gymnasium makes (a
+# ``module:Class`` string, so highway-env is only imported when an env is made). Importing
+# ``chauffeurnet`` registers each as ``chauffeurnet/<name>-v0``. Adding a scenario: README, "Add
+# a scenario".
+ENTRY_POINTS = {
+    "highway": "chauffeurnet.sim.scenarios.straight:HighwayEnv",
+    "merge": "chauffeurnet.sim.scenarios.stock_roads:MergeEnv",
+    "roundabout": "chauffeurnet.sim.scenarios.stock_roads:RoundaboutEnv",
+    "signalized-intersection": "chauffeurnet.sim.scenarios.intersection:SignalizedIntersectionEnv",
+    "curvy-road": "chauffeurnet.sim.scenarios.curvy:CurvyRoadEnv",
+    "nudge": "chauffeurnet.sim.scenarios.straight:NudgeEnv",
+    "slow-car": "chauffeurnet.sim.scenarios.straight:SlowCarEnv",
+    "recovery": "chauffeurnet.sim.scenarios.curvy:RecoveryEnv",
+}
+SCENARIOS = tuple(ENTRY_POINTS)
 STOCK_ENVS = ("highway-v0", "merge-v0", "roundabout-v0", "intersection-v1", "racetrack-v0")
 
 
 def env_id(name: str) -> str:
     """The Gymnasium id of a scenario name; raises ValueError naming the unknown name."""
-    if name in SCENARIOS:
+    if name in ENTRY_POINTS:
         return f"chauffeurnet/{name}-v0"
     if name.startswith("stock/") and name.removeprefix("stock/") in STOCK_ENVS:
         return name.removeprefix("stock/")
     if "/" in name or name in STOCK_ENVS:
         return name
-    known = ", ".join(SCENARIOS + tuple(f"stock/{s}" for s in STOCK_ENVS))
+    known = ", ".join((*ENTRY_POINTS, *(f"stock/{s}" for s in STOCK_ENVS)))
     raise ValueError(f"unknown scenario '{name}'; known: {known}")
 
 

@@ -1,25 +1,25 @@
 """highway-env extensions: traffic lights, speed-limit zones, the expert, the scenarios.
 
-Importing this registers the scenarios with Gymnasium under the ``chauffeurnet/`` namespace.
-Entry points are strings, so highway-env is only imported when an env is made.
+Importing this registers the scenarios of ``chauffeurnet.scenario_names.ENTRY_POINTS`` with
+Gymnasium under the ``chauffeurnet/`` namespace. Entry points are strings, so highway-env is
+only imported when an env is made.
 """
 
 from __future__ import annotations
 
 from gymnasium.envs.registration import register, registry
 
-SCENARIOS = {
-    "chauffeurnet/highway-v0": "chauffeurnet.sim.scenarios.straight:HighwayEnv",
-    "chauffeurnet/merge-v0": "chauffeurnet.sim.scenarios.stock_roads:MergeEnv",
-    "chauffeurnet/roundabout-v0": "chauffeurnet.sim.scenarios.stock_roads:RoundaboutEnv",
-    "chauffeurnet/signalized-intersection-v0":
-        "chauffeurnet.sim.scenarios.intersection:SignalizedIntersectionEnv",
-    "chauffeurnet/curvy-road-v0": "chauffeurnet.sim.scenarios.curvy:CurvyRoadEnv",
-    "chauffeurnet/nudge-v0": "chauffeurnet.sim.scenarios.straight:NudgeEnv",
-    "chauffeurnet/slow-car-v0": "chauffeurnet.sim.scenarios.straight:SlowCarEnv",
-    "chauffeurnet/recovery-v0": "chauffeurnet.sim.scenarios.curvy:RecoveryEnv",
-}
+from chauffeurnet.scenario_names import ENTRY_POINTS, env_id
 
-for _env_id, _entry_point in SCENARIOS.items():
-    if _env_id not in registry:
-        register(id=_env_id, entry_point=_entry_point)
+# Gymnasium id -> entry point, of every scenario of the table when this was imported.
+SCENARIOS = {env_id(name): entry_point for name, entry_point in ENTRY_POINTS.items()}
+
+
+def register_scenarios() -> None:
+    """Register every scenario of the table that Gymnasium does not know yet (run at import)."""
+    for name, entry_point in ENTRY_POINTS.items():
+        if env_id(name) not in registry:
+            register(id=env_id(name), entry_point=entry_point)
+
+
+register_scenarios()
