@@ -14,7 +14,8 @@ import torch
 
 from experiments.paper_ablation import handover
 from experiments.paper_ablation.run import Given, Study
-from experiments.paper_ablation.stages import StudyOptions
+from experiments.paper_ablation.stages import StudyOptions, pick_inputs
+from experiments.pick_checkpoint import INPUTS_NAME
 
 
 def episode(path: Path, speed_mps: float = 10.0, compressed: bool = True) -> None:
@@ -161,6 +162,9 @@ def test_a_finished_study_imported_at_its_path_runs_nothing_again(tmp_path):
                 writer.writerow({"checkpoint": str(picked.parent / "step_001500.pt"),
                                  "picked": False})
                 writer.writerow({"checkpoint": str(picked), "picked": True})
+            # as pick_checkpoint.py records what it was asked
+            (layout.pick("m4") / INPUTS_NAME).write_text(json.dumps(pick_inputs(
+                opts, "m4", [picked.parent / "step_001500.pt", picked])))
             return
         out_dir = Path(next(a for a in command if a.startswith("out_dir=")).split("=", 1)[1])
         scenarios = next(a for a in command if a.startswith("scenarios="))[11:-1].split(",")
@@ -178,6 +182,9 @@ def test_a_finished_study_imported_at_its_path_runs_nothing_again(tmp_path):
     moved = tmp_path / "moved"
     layout.root.rename(moved)  # the old machine is gone; the new one has the same path
     handover.import_(tmp_path / "carry", layout.root)
+    # the pick's record came along: a changed look-ahead would still make it again
+    assert (layout.pick("m4") / INPUTS_NAME).read_text() == (
+        moved / "pick" / "m4" / INPUTS_NAME).read_text()
     (moved / "data").rename(opts.data)  # as its collect stage would make them again
     Study(opts, Given(), run_command=never, open_loop=never).run(stages_, ["b"])
     attempts = json.loads(layout.record.read_text())["stages"]

@@ -19,8 +19,8 @@ stages compare them with the fingerprint of the data the runs started on
 What is carried: study.json, data_fingerprint.json, every run's last.pt (a finished run's with its
 planning weights only: chauffeurnet.training.export), metrics.csv, best.pt (planning weights
 only) and the snapshots its pick compares,
-the picks' CSVs, the open-loop JSON, and the closed-loop CSVs and sources (not the GIFs). Paths
-inside them name the study's folder, so import into a folder of the same absolute path;
+the picks' CSVs and inputs, the open-loop JSON, and the closed-loop CSVs and sources (not the
+GIFs). Paths inside them name the study's folder, so import into a folder of the same absolute path;
 elsewhere the study finds its picks and evaluations stale (they name other checkpoints) and
 makes them again.
 """
@@ -43,11 +43,12 @@ from chauffeurnet.training.checkpoint import load_checkpoint
 from chauffeurnet.training.export import export_for_planning
 from experiments.paper_ablation import stages as st
 from experiments.paper_ablation.layout import StudyLayout, pick_rows
+from experiments.pick_checkpoint import INPUTS_NAME
 
 FINGERPRINT_NAME = "data_fingerprint.json"
 # The later stages' results that are small and that a resumed study would otherwise redo.
-RESULT_PATTERNS = ("pick/*/pick.csv", "open_loop/*.json", "closed_loop/**/*.csv",
-                   f"closed_loop/**/{st.SOURCE_NAME}")
+RESULT_PATTERNS = ("pick/*/pick.csv", f"pick/*/{INPUTS_NAME}", "open_loop/*.json",
+                   "closed_loop/**/*.csv", f"closed_loop/**/{st.SOURCE_NAME}")
 
 
 def episode_digest(path: Path) -> str:
