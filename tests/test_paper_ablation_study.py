@@ -439,7 +439,6 @@ def test_an_out_of_date_pick_is_not_used(tmp_path, change):
     assert Study(opts, Given()).sources["m4"].checkpoint == run_dir / "best.pt"
 
 
-
 def test_a_given_run_is_not_picked_from(tmp_path):
     opts = options(tmp_path / "study")
     finished_study(opts)
