@@ -1,5 +1,6 @@
 # python -m chauffeurnet.collect [key=value ...]
 # Scenario mix: weights (any positive numbers); `episodes` is split over them.
+# mix={nudge:2,recovery:1} on the command line replaces it; mix.nudge=4 changes one weight.
 mix:
   highway: 1
   merge: 1
@@ -10,7 +11,8 @@ mix:
   slow-car: 1
   recovery: 1
 episodes: 40
-# Seeds 0..19 are the evaluation suite's variations: training data starts well above them.
+# Every scenario's seeds base_seed .. base_seed + n - 1 must lie within the training seeds
+# 1000..9999 (chauffeurnet/seeds.py): evaluation, tuning and held-out seeds are refused.
 base_seed: 1000
 # Per-scenario config overrides passed to gymnasium.make, e.g. env_config.highway.vehicles_count=30
 env_config: {}

@@ -18,6 +18,7 @@ val_batches: 20       # batches of each validation set (clean, perturbed) per va
 log_every: 20
 out_dir: runs/${experiment_name}
 resume: false         # continue from out_dir/last.pt
+overwrite: false      # start afresh over a run in out_dir (else refused without resume)
 stop_at_step: null    # stop early at this step (state saved); resume=true continues
 init_from: null       # a checkpoint whose model weights start this run (fine-tuning)
 ema_decay: null       # e.g. 0.998: validate, plan and save the weights' moving average

@@ -2,8 +2,8 @@
 
     python experiments/expert_quality.py --episodes 50 --workers 2
 
-Columns: episodes; collisions (and how many the ego caused: it hit someone in front of it,
-or it was changing lanes); episodes with any off-road frame and the number of such frames;
+Columns: episodes; collisions (and how many the ego caused: chauffeurnet.sim.blame);
+episodes with any off-road frame and the number of such frames;
 red-light violations; completion (reached the destination before the time limit).
 """
 
@@ -14,23 +14,10 @@ import multiprocessing as mp
 import time
 
 import gymnasium as gym
-import numpy as np
 
 import chauffeurnet  # noqa: F401  (registers the envs)
 from chauffeurnet.sim import SCENARIOS
-
-
-def _ego_caused(env) -> bool:
-    """Blame the ego when the car it hit is ahead of it, or when it was changing lanes."""
-    u = env.unwrapped
-    ego = u.vehicle
-    if ego.lane_index != ego.target_lane_index:
-        return True
-    hit = [v for v in u.road.vehicles + u.road.objects if v is not ego and v.crashed]
-    if not hit:
-        return True
-    nearest = min(hit, key=lambda v: np.linalg.norm(v.position - ego.position))
-    return bool(ego.front_distance_to(nearest) > 0)
+from chauffeurnet.sim.blame import ego_caused_collision
 
 
 def run_episode(job: tuple[str, int]) -> dict:
@@ -46,7 +33,7 @@ def run_episode(job: tuple[str, int]) -> dict:
         out["red"] += int(info["red_light_violation"])
         if info["crashed"]:
             out["crashed"] = True
-            out["ego_caused"] = _ego_caused(env)
+            out["ego_caused"] = ego_caused_collision(env)
         if terminated or truncated:
             out["arrived"] = bool(info["arrived"])
             env.close()

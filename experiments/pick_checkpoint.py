@@ -8,8 +8,9 @@
 The open-loop validation error that chooses ``best.pt`` does not rank checkpoints by how they
 drive: neighbouring checkpoints of one run differed by up to 30 points of nudge passes. Each
 checkpoint is evaluated on seeds seed_offset .. seed_offset + episodes - 1 of each scenario
-(100..119 by default), never on the evaluation seeds 0 .. evaluation_episodes - 1 (0..59: the
-paper's 0..19 and the 40 more this project reports), so the pick does not fit the test. Each
+(100..119 by default), which must lie within the tuning seeds 100..999 (chauffeurnet.seeds) and
+clear of the evaluation seeds 0 .. evaluation_episodes - 1 (0..59: the paper's 0..19 and the 40
+more this project reports), so the pick does not fit the test. Each
 evaluation goes to ``OUT/<run>_<checkpoint stem>/`` with the settings it ran under; one already
 there under the same settings is read, not rerun, so a killed pick resumes. The pick: highest
 mean success rate over the scenarios, then the highest lowest rate, then the later checkpoint.
@@ -39,6 +40,7 @@ from chauffeurnet.evaluation.outcomes import SUCCESS
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate
 from chauffeurnet.planning.controller import ControllerConfig
+from chauffeurnet.seeds import TUNING_SEEDS, require_within
 from chauffeurnet.training.checkpoint import load_checkpoint
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -120,6 +122,11 @@ def main() -> None:
                         help="evaluate again a checkpoint evaluated in --out under other "
                              "settings (the old evaluation is renamed aside), rather than stop")
     args = parser.parse_args()
+    try:
+        require_within(args.seed_offset, args.episodes, TUNING_SEEDS, "checkpoint pick")
+    except ValueError as e:
+        parser.error(str(e))
+    # an evaluation of more than the evaluation range's seeds reaches into the tuning seeds
     if args.seed_offset < args.evaluation_episodes:
         parser.error(f"--seed-offset {args.seed_offset} overlaps the evaluation seeds "
                      f"0..{args.evaluation_episodes - 1}: tune on other seeds")

@@ -1,12 +1,23 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
+from hydra import compose, initialize_config_dir
 
+from chauffeurnet.collect import scenario_mix
+from chauffeurnet.config_checks import ConfigError
 from chauffeurnet.data import collection
-from chauffeurnet.data.collection import collect, plan_jobs
+from chauffeurnet.data.collection import collect, list_episodes, plan_jobs
+from chauffeurnet.data.episode import Episode
+from chauffeurnet.locking import FolderBusyError, folder_lock
 from tests.helpers import driving_episode
+from tests.test_bad_input_episode import member_offsets
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
 def test_plan_splits_episodes_by_weight_with_own_seeds():
@@ -67,3 +78,77 @@ def test_scenario_names_and_ids_are_told_apart_from_stock_envs():
     assert env_id("stock/highway-v0") == "highway-v0"
     assert is_ours("nudge") and is_ours("chauffeurnet/nudge-v0")
     assert not is_ours("stock/highway-v0") and not is_ours("highway-v0")
+
+
+def test_an_episode_damaged_inside_its_compressed_data_is_collected_again(tmp_path, fake_expert):
+    jobs = plan_jobs({"nudge": 1}, 2, 1000)
+    collect(jobs, tmp_path, workers=1, progress=False)
+    path = tmp_path / "nudge_001001.npz"
+    _, start = member_offsets(path)["agents.npy"]
+    data = bytearray(path.read_bytes())
+    data[start] = 0xFF  # zlib: "invalid block type"
+    path.write_bytes(bytes(data))
+    manifest = collect(jobs, tmp_path, workers=1, progress=False)
+    assert fake_expert[-1] == ("nudge", 1001) and len(fake_expert) == 3
+    assert manifest["episodes_total"] == 2 and manifest["unreadable"] == []
+    Episode.load(path)
+
+
+def test_the_manifest_counts_only_readable_episodes(tmp_path, fake_expert):
+    collect(plan_jobs({"nudge": 2, "slow-car": 1}, 3, 1000), tmp_path, workers=1, progress=False)
+    (tmp_path / "slow-car_001000.npz").write_bytes(b"damaged")
+    manifest = collect(plan_jobs({"nudge": 1}, 2, 1000), tmp_path, workers=1, progress=False)
+    assert manifest["episodes_total"] == 2 and set(manifest["per_scenario"]) == {"nudge"}
+    assert manifest["unreadable"] == ["slow-car_001000.npz"]  # not in this job list: kept
+
+
+def test_a_second_collection_into_a_busy_folder_is_refused(tmp_path, fake_expert):
+    with folder_lock(tmp_path), \
+            pytest.raises(FolderBusyError, match=f"{tmp_path}.*collects episodes"):
+        collect(plan_jobs({"nudge": 1}, 2, 1000), tmp_path, workers=1, progress=False)
+    assert fake_expert == [] and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("base_seed,episodes,named", [
+    (0, 3, "evaluation"), (100, 3, "tuning"), (10000, 3, "held-out"), (9999, 4, "held-out")])
+def test_collection_keeps_to_the_training_seeds(base_seed, episodes, named):
+    with pytest.raises(ValueError, match=rf"expert collection: .*training seeds 1000\.\.9999.*"
+                                         rf"lies in the {named} range"):
+        plan_jobs({"nudge": 1, "slow-car": 1}, 2 * episodes, base_seed)
+
+
+@pytest.mark.parametrize("option,value", [("episodes", 2.5), ("max_steps", 2.5),
+                                          ("base_seed", "1000"), ("episodes", -1)])
+def test_non_integer_counts_are_named_before_any_work(option, value):
+    kwargs = {"mix": {"nudge": 1}, "episodes": 4, "base_seed": 1000, "max_steps": 10,
+              option: value}
+    with pytest.raises(ConfigError, match=rf"{option}={value!r}: expected an integer"):
+        plan_jobs(**kwargs)
+
+
+def compose_collect(*overrides: str):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        return compose("collect", overrides=list(overrides))
+
+
+def test_a_mix_on_the_command_line_replaces_the_default():
+    given = ["mix={nudge:1,slow-car:1,recovery:1}"]
+    assert scenario_mix(compose_collect(*given), given) == {
+        "nudge": 1, "slow-car": 1, "recovery": 1}
+    tweak = ["mix.nudge=4"]  # one weight of the default mix
+    default = scenario_mix(compose_collect(), [])
+    assert scenario_mix(compose_collect(*tweak), tweak) == {**default, "nudge": 4}
+    both = ["mix={nudge:1,recovery:1}", "mix.recovery=3"]
+    assert scenario_mix(compose_collect(*both), both) == {"nudge": 1, "recovery": 3}
+    replaced = ["~mix", "+mix={nudge:2,recovery:1}"]
+    assert scenario_mix(compose_collect(*replaced), replaced) == {"nudge": 2, "recovery": 1}
+
+
+def test_the_collect_command_collects_only_the_given_mix(tmp_path):
+    out = tmp_path / "episodes"
+    subprocess.run([sys.executable, "-m", "chauffeurnet.collect", "mix={nudge:1,slow-car:1}",
+                    "episodes=2", "max_steps=1", "workers=1", "progress=false",
+                    f"out_dir={out}", f"hydra.run.dir={tmp_path / 'hydra'}"],
+                   check=True, capture_output=True, cwd=CONF.parent, timeout=120)
+    assert sorted(p.name for p in list_episodes(out)) == [
+        "nudge_001000.npz", "slow-car_001000.npz"]

@@ -60,7 +60,9 @@ def test_figure7_percentages_from_episode_rows(tmp_path):
     entries = {(e.scenario, e.model): e for e in figure7_entries(ours)}
     nudge = entries[("nudge", "m2")]
     assert nudge.ours_pct == (50.0, 25.0, 25.0) and nudge.episodes == 4
+    assert nudge.ours_ci_pct[0] == pytest.approx((15.0, 85.0), abs=0.05)  # Wilson, 2 of 4
     assert nudge.paper_pct == (40, 60, 0)
+    assert nudge.paper_ci_pct[0] == pytest.approx((21.9, 61.3), abs=0.05)  # 8 of 20
     # The paper has no off-road column for recovery: ours shows it beside recover / stuck.
     recovery = entries[("recovery", "m2")]
     assert recovery.ours_pct == (50.0, 25.0) and recovery.other_pct == {"offroad": 25.0}
@@ -69,10 +71,14 @@ def test_figure7_percentages_from_episode_rows(tmp_path):
     row = {line.split(" | ")[0]: line.split(" | ") for line in table.splitlines()}
     header = table.splitlines()[0].split(" | ")
     m2_ours, m2_paper = header.index("M2 ours"), header.index("M2 paper")
-    assert row["| nudge (pass / collide / stuck)"][m2_ours] == "50/25/25 (n=4)"
-    assert row["| nudge (pass / collide / stuck)"][m2_paper] == "40/60/0"
-    assert row["| recovery (recover / stuck)"][m2_ours] == "50/25 + 25 offroad (n=4)"
-    assert row["| slow-car (slow / collide / stuck)"][m2_ours] == "100/0/0"  # n=20: no note
+    assert row["| nudge (pass / collide / stuck)"][m2_ours] == \
+        "50 [15, 85] / 25 [5, 70] / 25 [5, 70] (n=4)"
+    assert row["| nudge (pass / collide / stuck)"][m2_paper] == \
+        "40 [22, 61] / 60 [39, 78] / 0 [0, 16]"
+    assert row["| recovery (recover / stuck)"][m2_ours] == \
+        "50 [15, 85] / 25 [5, 70] + 25 [5, 70] offroad (n=4)"
+    assert row["| slow-car (slow / collide / stuck)"][m2_ours] == \
+        "100 [84, 100] / 0 [0, 16] / 0 [0, 16]"  # n=20: no note
 
 
 def test_a_missing_model_is_a_dash_and_a_line_saying_where_it_was_looked_for(tmp_path):
@@ -102,8 +108,8 @@ def test_suite_table_merges_folders_and_marks_short_runs(tmp_path):
                             "expert": summaries(read_episodes([paper]))})
     lines = table.splitlines()
     assert lines[0] == "| scenario (success) | M2 | expert |"
-    assert "| nudge (pass) | 50 % · 0.50 (n=4) | 50 % · 0.50 (n=4) |" in lines
-    assert "| highway (pass) | 50 % · 0.50 (n=2) | — |" in lines
+    assert "| nudge (pass) | 50 % [15, 85] · 0.50 (n=4) | 50 % [15, 85] · 0.50 (n=4) |" in lines
+    assert "| highway (pass) | 50 % [9, 91] · 0.50 (n=2) | — |" in lines
 
 
 def test_report_end_to_end(tmp_path):
@@ -133,4 +139,7 @@ def test_report_end_to_end(tmp_path):
                      ("m2", "nudge", "ours")]
     assert [(r["outcome"], float(r["pct"])) for r in ours_m2_nudge] == [
         ("pass", 50.0), ("collide", 25.0), ("stuck", 25.0)]
+    intervals = [bound for r in ours_m2_nudge for bound in (r["ci_low_pct"], r["ci_high_pct"])]
+    assert [float(b) for b in intervals] == pytest.approx([15.0, 85.0, 4.6, 69.9, 4.6, 69.9],
+                                                          abs=0.05)  # Wilson, 2 and 1 of 4
     assert sum(r["source"] == "paper" for r in rows) == 5 * 8  # 5 models x (3 + 2 + 3) labels

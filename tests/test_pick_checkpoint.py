@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import sys
 
 import pytest
@@ -109,3 +110,16 @@ def test_a_pick_runs_under_the_rollout_overrides_it_is_given(tmp_path, monkeypat
     assert json.loads((folder / "pick_settings.json").read_text())["lookahead_time_s"] == 0.4
     (aside,) = (tmp_path / "pick").glob("run_best.settings-*")
     assert json.loads((aside / "pick_settings.json").read_text()) == settings
+
+
+@pytest.mark.parametrize("offset,episodes,named", [
+    ("0", "20", "evaluation"), ("90", "20", "evaluation"), ("10000", "20", "held-out"),
+    ("990", "20", "training")])
+def test_a_pick_keeps_to_the_tuning_seeds(tmp_path, monkeypatch, capsys, offset, episodes, named):
+    monkeypatch.setattr(pick_checkpoint, "evaluate", lambda *a, **k: pytest.fail("evaluated"))
+    monkeypatch.setattr(sys, "argv", ["pick", str(tmp_path / "x.pt"), "--seed-offset", offset,
+                                      "--episodes", episodes, "--evaluation-episodes", "20"])
+    with pytest.raises(SystemExit):
+        pick_checkpoint.main()
+    assert re.search(rf"checkpoint pick: .*tuning seeds 100\.\.999 .*lies in the {named} range",
+                     capsys.readouterr().err)

@@ -3,10 +3,13 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
+from chauffeurnet.config_checks import ConfigError
+from chauffeurnet.data.episode import EpisodeFormatError
 from chauffeurnet.locking import FolderBusyError, folder_lock
 from chauffeurnet.training.checkpoint import load_checkpoint
 from chauffeurnet.training.ema import WeightAverage
@@ -253,3 +256,49 @@ def test_export_keeps_the_inference_path_only(episodes, tmp_path):
     with torch.no_grad():
         a, b = (m(raster).waypoints_px for m in models)
     assert torch.equal(a, b)
+
+
+def test_an_episode_with_nan_stops_training_before_a_step_naming_file_frame_and_slot(
+        episodes, tmp_path):
+    data = tmp_path / "episodes"
+    data.mkdir()
+    for path in episodes.glob("*.npz"):
+        (data / path.name).write_bytes(path.read_bytes())
+    bad = data / "test_000000.npz"
+    with np.load(bad) as z:
+        arrays = {k: z[k] for k in z.files}
+    assert arrays["agents_valid"][33, 2]
+    arrays["agents"][33, 2, 0] = np.nan  # as a recorder bug would leave it
+    np.savez_compressed(bad, **arrays)
+    with pytest.raises(EpisodeFormatError,
+                       match=r"test_000000\.npz: field 'agents': frame 33, slot 2"):
+        run_training(tiny_cfg(data, tmp_path / "run"))
+    assert not (tmp_path / "run" / "last.pt").exists()
+
+
+def test_a_run_in_out_dir_needs_resume_or_overwrite(episodes, tmp_path):
+    run_training(tiny_cfg(episodes, tmp_path, "stop_at_step=3"))
+    (tmp_path / "snapshots").mkdir()
+    (tmp_path / "snapshots" / "step_000009.pt").write_bytes(b"of the earlier run")
+    before = {p.name: p.read_bytes() for p in tmp_path.glob("*.pt")}
+    with pytest.raises(FileExistsError, match=rf"out_dir={tmp_path} holds a run \(last\.pt, "
+                                              r"best\.pt\): resume=true .* overwrite=true"):
+        run_training(tiny_cfg(episodes, tmp_path))
+    assert {p.name: p.read_bytes() for p in tmp_path.glob("*.pt")} == before
+    with pytest.raises(ConfigError, match="resume=true and overwrite=true"):
+        run_training(tiny_cfg(episodes, tmp_path, "resume=true", "overwrite=true"))
+    assert run_training(tiny_cfg(episodes, tmp_path, "overwrite=true", "steps=2",
+                                 "val_every=2"))["step"] == 2
+    assert load_checkpoint(tmp_path / "last.pt")["step"] == 2  # afresh: not 3 + anything
+    assert not (tmp_path / "snapshots").exists()
+    with (tmp_path / "metrics.csv").open() as f:
+        assert {r["step"] for r in csv.DictReader(f)} == {"1", "2"}  # the new run's alone
+
+
+@pytest.mark.parametrize("option", ["steps=2.5", "batch_size=0", "val_every=1.5",
+                                    "stop_at_step=2.5", "data.workers=-1"])
+def test_a_bad_count_is_named_before_any_work(episodes, tmp_path, option):
+    name, value = option.split("=")
+    with pytest.raises(ConfigError, match=rf"{name}={value}: expected an integer"):
+        run_training(tiny_cfg(episodes, tmp_path / "run", option))
+    assert not (tmp_path / "run").exists()

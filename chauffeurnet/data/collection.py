@@ -1,8 +1,10 @@
 """Expert data collection: run seeded episodes with the expert driving, save them, keep a manifest.
 
-Resumable: an episode whose file exists and loads is never collected again nor overwritten; a
-corrupt or partial one (a crash mid-write leaves only a temp file, but a file damaged later is
-possible) is collected again. The manifest is rewritten atomically after every episode.
+Resumable: an episode whose file exists and loads is never collected again nor overwritten; one
+that does not load (a crash mid-write leaves only a temp file, but a file damaged later is
+possible) is collected again. The manifest, rewritten atomically after every episode, counts the
+readable episodes of the folder and names the unreadable ones. One collection at a time holds
+the folder: a second is refused.
 """
 
 from __future__ import annotations
@@ -19,9 +21,12 @@ import numpy as np
 from tqdm import tqdm
 
 from chauffeurnet.atomic import write_json_atomic
+from chauffeurnet.config_checks import require_int, require_number
 from chauffeurnet.data.episode import Episode, EpisodeFormatError
+from chauffeurnet.locking import folder_lock
 from chauffeurnet.parallel import map_unordered
 from chauffeurnet.scenario_names import env_id, file_stem
+from chauffeurnet.seeds import TRAINING_SEEDS, require_within
 
 MANIFEST_NAME = "manifest.json"
 
@@ -56,11 +61,15 @@ def plan_jobs(
 ) -> list[EpisodeJob]:
     """Deterministic job list: ``episodes`` split over the mix by weight, seeds counted up.
 
-    Each scenario gets its own seed run base_seed, base_seed+1, ...; with base_seed >= 20 no
-    episode shares a variation with the evaluation suite (seeds 0..19).
+    Each scenario gets its own seed run base_seed .. base_seed + n - 1, which must lie within
+    the training seeds (chauffeurnet.seeds): no episode shares a seed with the evaluation,
+    tuning or held-out runs. Bad values raise before any work, naming the option.
     """
-    if episodes < 0:
-        raise ValueError(f"episodes must be >= 0, got {episodes}")
+    require_int("episodes", episodes, minimum=0)
+    require_int("base_seed", base_seed, minimum=0)
+    require_int("max_steps", max_steps, minimum=1)
+    for name, weight in mix.items():
+        require_number(f"mix.{name}", weight, minimum=0.0)
     names = [n for n, w in mix.items() if w > 0]
     if not names:
         raise ValueError(f"scenario mix {dict(mix)} has no scenario with a positive weight")
@@ -72,6 +81,7 @@ def plan_jobs(
     counts = np.floor(exact).astype(int)
     for k in np.argsort(-(exact - counts), kind="stable")[: episodes - counts.sum()]:
         counts[k] += 1
+    require_within(base_seed, int(counts.max()), TRAINING_SEEDS, "expert collection")
     env_config = env_config or {}
     return [
         EpisodeJob(name, base_seed + j, dict(env_config.get(name, {})), max_steps)
@@ -107,7 +117,7 @@ def _collect_one(args: tuple[EpisodeJob, str]) -> EpisodeStats:
     job, out_dir = args
     start = time.perf_counter()
     episode = run_expert_episode(job)
-    path = Path(out_dir) / f"{file_stem(job.scenario, job.seed)}.npz"
+    path = Path(out_dir) / _file_name(job)
     episode.save(path)
     return _stats(path, episode, time.perf_counter() - start)
 
@@ -127,42 +137,49 @@ def _stats(path: Path, episode: Episode, wall_s: float | None) -> EpisodeStats:
     )
 
 
-def _existing_good(path: Path) -> Episode | None:
-    if not path.exists():
-        return None
-    try:
-        return Episode.load(path)
-    except EpisodeFormatError:
-        return None
-
-
 def collect(
     jobs: list[EpisodeJob],
     out_dir: str | os.PathLike,
     workers: int = 1,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Collect every job not already on disk, in ``workers`` processes; returns the manifest."""
+    """Collect every job not already on disk, in ``workers`` processes; returns the manifest.
+    Another collection into ``out_dir`` still running makes this one raise FolderBusyError."""
+    require_int("workers", workers, minimum=1)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    manifest = _read_manifest(out)
-    done: dict[str, dict[str, Any]] = {e["file"]: e for e in manifest.get("episodes", [])}
-    todo: list[EpisodeJob] = []
-    for job in jobs:
-        path = out / f"{file_stem(job.scenario, job.seed)}.npz"
-        existing = _existing_good(path)
-        if existing is None:
-            todo.append(job)
-        elif path.name not in done:
-            done[path.name] = asdict(_stats(path, existing, None))
-    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="collect", unit="ep",
-               disable=not progress)
-    for stats in map_unordered(_collect_one, [(job, str(out)) for job in todo], workers):
-        done[stats.file] = asdict(stats)
-        _write_manifest(out, done, jobs)
-        bar.update(1)
-    bar.close()
-    return _write_manifest(out, done, jobs)
+    with folder_lock(out, wait=False, purpose="collects episodes"):
+        done, unreadable = _episodes_on_disk(out)
+        todo = [job for job in jobs if _file_name(job) not in done]
+        bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="collect", unit="ep",
+                   disable=not progress)
+        for stats in map_unordered(_collect_one, [(job, str(out)) for job in todo], workers):
+            done[stats.file] = asdict(stats)
+            unreadable.discard(stats.file)
+            _write_manifest(out, done, unreadable, jobs)
+            bar.update(1)
+        bar.close()
+        return _write_manifest(out, done, unreadable, jobs)
+
+
+def _file_name(job: EpisodeJob) -> str:
+    return f"{file_stem(job.scenario, job.seed)}.npz"
+
+
+def _episodes_on_disk(out: Path) -> tuple[dict[str, dict[str, Any]], set[str]]:
+    """The stats of every episode file of ``out`` that loads (the manifest's collection times
+    kept), and the names of those that do not."""
+    earlier = {e.get("file"): e for e in _read_manifest(out).get("episodes", [])
+               if isinstance(e, dict)}
+    done: dict[str, dict[str, Any]] = {}
+    unreadable: set[str] = set()
+    for path in list_episodes(out):
+        try:
+            episode = Episode.load(path)
+        except EpisodeFormatError:
+            unreadable.add(path.name)
+            continue
+        done[path.name] = asdict(_stats(path, episode, earlier.get(path.name, {}).get("wall_s")))
+    return done, unreadable
 
 
 def _read_manifest(out: Path) -> dict[str, Any]:
@@ -170,15 +187,16 @@ def _read_manifest(out: Path) -> dict[str, Any]:
     if not path.exists():
         return {}
     try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError:
+        manifest = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError):
         return {}  # rebuilt from the episode files themselves
+    return manifest if isinstance(manifest, dict) else {}
 
 
 def _write_manifest(
-    out: Path, done: dict[str, dict[str, Any]], jobs: list[EpisodeJob]
+    out: Path, done: dict[str, dict[str, Any]], unreadable: set[str], jobs: list[EpisodeJob]
 ) -> dict[str, Any]:
-    wanted = {f"{file_stem(j.scenario, j.seed)}.npz" for j in jobs}
+    wanted = {_file_name(j) for j in jobs}
     episodes = sorted(done.values(), key=lambda e: (e["scenario"], e["seed"]))
     per_scenario: dict[str, dict[str, Any]] = {}
     for e in episodes:
@@ -197,6 +215,8 @@ def _write_manifest(
         "episodes_total": len(episodes),
         "frames_total": sum(e["frames"] for e in episodes),
         "missing": sorted(wanted - set(done)),
+        # outside this job list and not loadable: training over the folder would stop at them
+        "unreadable": sorted(unreadable),
         "per_scenario": per_scenario,
         "episodes": episodes,
     }

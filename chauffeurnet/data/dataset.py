@@ -116,14 +116,19 @@ class EpisodeDataset(Dataset):
         return len(self.index)
 
     def __getitem__(self, key: int) -> dict[str, torch.Tensor]:
-        """Sample ``key % len`` as augmented in epoch ``key // len`` (see StepBatchSampler)."""
+        """Sample ``key % len`` as augmented in epoch ``key // len`` (see StepBatchSampler).
+        An error names the episode file and frame: inside a loader worker nothing else would."""
         epoch, k = divmod(int(key), len(self.index))
-        e, i = self.index[k]
+        e, i = (int(v) for v in self.index[k])
+        try:
+            return self._sample(epoch, k, e, i)
+        except ValueError as error:
+            raise ValueError(f"{self.files[e]} frame {i} (sample {key}): {error}") from error
+
+    def _sample(self, epoch: int, k: int, e: int, i: int) -> dict[str, torch.Tensor]:
         cfg, raster = self.sample, self.raster
         rng = np.random.default_rng([self.seed, epoch, k])
-        scene = self._episode(int(e)).scene(
-            int(i), raster.t_pose_s, raster.t_scene_s, raster.future_steps
-        )
+        scene = self._episode(e).scene(i, raster.t_pose_s, raster.t_scene_s, raster.future_steps)
         perturbed = False
         if rng.random() < cfg.perturb_prob:
             result = perturb_scene(scene, rng, cfg.perturbation)

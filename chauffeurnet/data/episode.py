@@ -27,7 +27,9 @@ CONTROL_FIELDS = ("steering_rad", "acceleration_mps2")
 
 
 class EpisodeFormatError(ValueError):
-    """A saved episode is corrupt, truncated, of another version, or inconsistent."""
+    """An episode file is unreadable, truncated, of another version or inconsistent, or an
+    episode holds values that no file may (NaN or infinite where valid); the message names the
+    file and, where known, the field."""
 
 
 @dataclass
@@ -221,9 +223,10 @@ class Episode:
 
     # ---- files ---------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
-        """Write a compressed ``.npz``; the file appears only once complete (temp + rename)."""
+        """Write a compressed ``.npz``; the file appears only once complete (temp + rename).
+        An episode with a NaN or infinite value where it is valid is refused, naming the field,
+        frame and slot: saved, it would stop training at the sample that reads it."""
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         arrays = _map_arrays(self.map)
         arrays.update(
             route_m=np.asarray(self.route_m, np.float64).reshape(-1, 2),
@@ -236,6 +239,10 @@ class Episode:
             light_states=self.light_states,
             flags=self._flags[: self._n],
         )
+        bad = _first_nonfinite(arrays, [lane.lane_id for lane in self.map.lanes])
+        if bad is not None:
+            raise EpisodeFormatError(f"{path}: cannot be saved: {bad}")
+        path.parent.mkdir(parents=True, exist_ok=True)
         header = {
             "format_version": FORMAT_VERSION,
             "scenario": self.scenario,
@@ -258,17 +265,35 @@ class Episode:
     def load(cls, path: str | os.PathLike) -> Episode:
         """Read and validate a saved episode; errors name the file and the bad field."""
         path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except FileNotFoundError:
-            raise
-        except (zipfile.BadZipFile, EOFError, OSError, ValueError) as e:
-            raise EpisodeFormatError(f"{path}: not a readable episode file ({e})") from e
-        return _from_arrays(path, data)
+        return _from_arrays(path, _read_arrays(path))
 
 
 # ---- serialisation helpers ---------------------------------------------------------------
+def _read_arrays(path: Path) -> dict[str, np.ndarray]:
+    """The arrays of an ``.npz``, each member read whole: only a whole read checks the member's
+    CRC, so a damaged byte is an error here rather than wrong values later. Whatever fails to
+    read (zip structure, zlib stream, CRC, npy header) is an EpisodeFormatError naming the file,
+    and the member once known; a missing file stays a FileNotFoundError."""
+    try:
+        archive = zipfile.ZipFile(path)
+    except FileNotFoundError:
+        raise
+    except Exception as e:  # BadZipFile, OSError, struct and size errors of a damaged directory
+        raise EpisodeFormatError(
+            f"{path}: not a readable episode file ({type(e).__name__}: {e})") from e
+    data: dict[str, np.ndarray] = {}
+    with archive:
+        for info in archive.infolist():
+            name = info.filename.removesuffix(".npy")
+            try:
+                raw = archive.read(info)
+                data[name] = np.lib.format.read_array(io.BytesIO(raw), allow_pickle=False)
+            except Exception as e:  # zlib.error, BadZipFile (CRC), NotImplementedError, ...
+                raise EpisodeFormatError(
+                    f"{path}: field '{name}': unreadable ({type(e).__name__}: {e})") from e
+    return data
+
+
 def _map_header(m: MapData) -> dict[str, Any]:
     return {
         "map_id": m.map_id,
@@ -323,10 +348,14 @@ def _from_arrays(path: Path, data: dict[str, np.ndarray]) -> Episode:
             raise fail(name, "missing")
         if data[name].ndim != ndim:
             raise fail(name, f"expected {ndim} dimensions, found shape {data[name].shape}")
+        if data[name].dtype.kind not in "biuf":
+            raise fail(name, f"expected numbers, found dtype {data[name].dtype}")
     try:
         header = json.loads(data["header"].tobytes().decode())
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise fail("header", f"not valid JSON ({e})") from e
+    if not isinstance(header, dict):
+        raise fail("header", f"expected a JSON object, found {type(header).__name__}")
     version = header.get("format_version")
     if version != FORMAT_VERSION:
         raise fail("format_version", f"version {version!r}, this code reads {FORMAT_VERSION}")
@@ -334,25 +363,39 @@ def _from_arrays(path: Path, data: dict[str, np.ndarray]) -> Episode:
                 "light_lanes", "agent_kinds", "dt_s"):
         if key not in header:
             raise fail(f"header.{key}", "missing")
+    for key in ("lane_ids", "lane_lines", "stop_line_lane_ids", "light_ids", "light_lanes",
+                "agent_kinds"):
+        if not isinstance(header[key], list):
+            raise fail(f"header.{key}", f"expected a list, found {header[key]!r:.60}")
 
     n_lanes = len(header["lane_ids"])
+    for name in ("lane_width_m", "lane_speed_limit_mps"):
+        if len(data[name]) != n_lanes:
+            raise fail(name, f"{len(data[name])} values for {n_lanes} lanes")
     offsets = data["lane_offsets"]
-    if len(offsets) != n_lanes + 1 or offsets[-1] != len(data["lane_points"]):
+    if len(offsets) != n_lanes + 1 or offsets[0] != 0 or np.any(np.diff(offsets) < 0) or \
+            offsets[-1] != len(data["lane_points"]):
         raise fail("lane_offsets", f"inconsistent with {n_lanes} lanes and "
                    f"{len(data['lane_points'])} lane points")
-    lanes = []
-    for k, lane_id in enumerate(header["lane_ids"]):
-        pts = data["lane_points"][offsets[k] : offsets[k + 1]]
-        left, right = header["lane_lines"][k]
-        lanes.append(Lane(lane_id, pts[:, 0:2], pts[:, 2:4], pts[:, 4:6], LineKind(left),
-                          LineKind(right), float(data["lane_width_m"][k]),
-                          float(data["lane_speed_limit_mps"][k])))
-    stops = tuple(StopLine(lid, pts) for lid, pts in
-                  zip(header["stop_line_lane_ids"], data["stop_lines_m"], strict=True))
-    lights = tuple(TrafficLight(lid, pos, tuple(lanes_)) for lid, pos, lanes_ in
-                   zip(header["light_ids"], data["light_positions_m"], header["light_lanes"],
-                       strict=True))
-    the_map = MapData(header["map_id"], tuple(lanes), stops, lights)
+    if data["lane_points"].shape[1] != 6:
+        raise fail("lane_points", f"expected 6 columns, found shape {data['lane_points'].shape}")
+    try:
+        lanes = []
+        for k, lane_id in enumerate(header["lane_ids"]):
+            pts = data["lane_points"][offsets[k] : offsets[k + 1]]
+            left, right = header["lane_lines"][k]
+            lanes.append(Lane(lane_id, pts[:, 0:2], pts[:, 2:4], pts[:, 4:6], LineKind(left),
+                              LineKind(right), float(data["lane_width_m"][k]),
+                              float(data["lane_speed_limit_mps"][k])))
+        stops = tuple(StopLine(lid, pts) for lid, pts in
+                      zip(header["stop_line_lane_ids"], data["stop_lines_m"], strict=True))
+        lights = tuple(TrafficLight(lid, pos, tuple(lanes_)) for lid, pos, lanes_ in
+                       zip(header["light_ids"], data["light_positions_m"],
+                           header["light_lanes"], strict=True))
+        the_map = MapData(header["map_id"], tuple(lanes), stops, lights)
+    except (TypeError, ValueError, IndexError) as e:  # lists of other lengths or kinds
+        raise fail("map", f"lanes, stop lines and lights disagree ({type(e).__name__}: {e})") \
+            from e
 
     n = len(data["times_s"])
     n_agents = len(data["agent_ids"])
@@ -370,13 +413,19 @@ def _from_arrays(path: Path, data: dict[str, np.ndarray]) -> Episode:
     if len(header["agent_kinds"]) != n_agents:
         raise fail("header.agent_kinds",
                    f"{len(header['agent_kinds'])} kinds for {n_agents} agents")
-    if not np.isfinite(data["ego"]).all():
-        raise fail("ego", "holds NaN or infinite values")
-    if not np.isfinite(data["times_s"]).all() or np.any(np.diff(data["times_s"]) <= 0):
-        raise fail("times_s", "not finite and strictly increasing")
-
-    episode = Episode(the_map, data["route_m"], float(header["dt_s"]), header.get("scenario", ""),
-                      int(header.get("seed", 0)), header.get("config", {}))
+    if data["route_m"].shape[1] != 2:
+        raise fail("route_m", f"expected [R, 2], found shape {data['route_m'].shape}")
+    bad = _first_nonfinite(data, list(header["lane_ids"]))
+    if bad is not None:
+        raise EpisodeFormatError(f"{path}: {bad}")
+    if np.any(np.diff(data["times_s"]) <= 0):
+        raise fail("times_s", "not strictly increasing")
+    try:
+        episode = Episode(the_map, data["route_m"], float(header["dt_s"]),
+                          str(header.get("scenario", "")), int(header.get("seed", 0)),
+                          dict(header.get("config", {})))
+    except (TypeError, ValueError) as e:
+        raise fail("header", f"dt_s, scenario, seed or config of the wrong kind ({e})") from e
     episode._n = episode._capacity = n
     episode._slot_of_id = {int(a): k for k, a in enumerate(data["agent_ids"])}
     episode.agent_ids = data["agent_ids"].astype(np.int64)
@@ -389,3 +438,38 @@ def _from_arrays(path: Path, data: dict[str, np.ndarray]) -> Episode:
     episode._lights = data["light_states"].astype(np.uint8)
     episode._flags = data["flags"].astype(bool)
     return episode
+
+
+def _first_nonfinite(arrays: dict[str, np.ndarray], lane_ids: list[str]) -> str | None:
+    """Where the first NaN or infinity lies among the values an episode holds as valid (the
+    times, the ego, valid agent slots, the map's geometry and the route), or None. Absent agent
+    slots are NaN by design, controls are NaN before the first one and a lane without a known
+    limit has a NaN speed limit: those are not checked."""
+
+    def first(values: np.ndarray) -> tuple[int, ...] | None:
+        bad = ~np.isfinite(values)
+        return tuple(int(v) for v in np.argwhere(bad)[0]) if bad.any() else None
+
+    times = arrays["times_s"]
+    if (at := first(times)) is not None:
+        return f"field 'times_s': frame {at[0]} is {times[at]}"
+    ego = arrays["ego"]  # [F, 6]
+    if (at := first(ego)) is not None:
+        return f"field 'ego': frame {at[0]}, {EGO_FIELDS[at[1]]} is {ego[at]}"
+    agents, valid = arrays["agents"], arrays["agents_valid"].astype(bool)  # [F, A, 6], [F, A]
+    if (at := first(np.where(valid[..., None], agents, 0.0))) is not None:
+        frame, slot, column = at
+        return (f"field 'agents': frame {frame}, slot {slot} (agent id "
+                f"{int(arrays['agent_ids'][slot])}), {AGENT_FIELDS[column]} is {agents[at]}")
+    points, offsets = arrays["lane_points"], arrays["lane_offsets"]  # [sum P, 6], [L+1]
+    if (at := first(points)) is not None:
+        lane = int(np.searchsorted(offsets, at[0], side="right")) - 1
+        return (f"field 'lane_points': lane {lane_ids[lane]!r}, point {at[0] - offsets[lane]} "
+                f"is {points[at[0]].tolist()}")
+    for name, what in (("lane_width_m", "lane"), ("stop_lines_m", "stop line"),
+                       ("light_positions_m", "light"), ("route_m", "point")):
+        values = arrays[name]
+        if (at := first(values)) is not None:
+            which = repr(lane_ids[at[0]]) if name == "lane_width_m" else at[0]
+            return f"field '{name}': {what} {which} is {values[at[0]].tolist()}"
+    return None

@@ -71,3 +71,15 @@ def plan_world(origin: np.ndarray, waypoints_m: np.ndarray) -> np.ndarray:
     x = origin[0] + c * waypoints_m[:, 0] - s * waypoints_m[:, 1]
     y = origin[1] + s * waypoints_m[:, 0] + c * waypoints_m[:, 1]
     return np.stack([x, y, np.full(len(x), origin[2])], 1)
+
+
+def truncate_polyline(polyline: np.ndarray, length_m: float) -> np.ndarray:
+    """The first ``length_m`` of a polyline [P, 2], ending at an interpolated point."""
+    if len(polyline) < 2:
+        return polyline
+    along_m = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(polyline, axis=0), axis=1))])
+    if length_m >= along_m[-1]:
+        return polyline
+    keep = int(np.searchsorted(along_m, length_m, side="right"))
+    end = np.array([np.interp(length_m, along_m, polyline[:, k]) for k in range(2)])
+    return np.concatenate([polyline[:keep], end[None]], 0)

@@ -30,9 +30,12 @@ def progress_m(trace: Trace) -> float:
 
 
 def route_completion(trace: Trace) -> float:
-    """Share of the route left at takeover that was driven (1 when arrived)."""
+    """Share of the route left at takeover that was driven (1 when arrived; NaN on a road
+    without a destination)."""
     if trace.arrived:
         return 1.0
+    if not trace.route_has_end:
+        return float("nan")
     if len(trace.route_m) < 2:
         return 0.0
     along, _ = project_on_polyline(trace.route_m, trace.ego[[0, -1], :2])
@@ -71,6 +74,7 @@ def episode_metrics(trace: Trace, stuck: bool, expert_progress_m: float | None) 
     weighted = sum(SCORE_WEIGHTS[k] * v for k, v in parts.items()) / sum(SCORE_WEIGHTS.values())
     return {
         "collided": bool(trace.crashed),
+        "ego_caused_collision": bool(trace.crashed and trace.ego_caused_collision),
         "offroad_time_s": trace.offroad_ticks * trace.sim_dt_s,
         "red_light_violations": int(trace.red_light_violations),
         "route_completion": route_completion(trace),

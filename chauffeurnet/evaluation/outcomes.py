@@ -12,8 +12,9 @@ Precedence (first that applies): ``error`` (the code raised) > ``collide`` > ``o
 - stuck: the ego stood still (under 0.5 m/s) for 5 s or more in a row while its way was free
   (no road user in its corridor up to 20 m ahead, no red or yellow stop line within 25 m
   ahead), or it missed the scenario's own goal by the time limit: nudge, not past the parked
-  car; signalized intersection, not through (arrived at its destination); recovery, not back
-  on a lane centre.
+  car; signalized intersection and highway-env's own envs with a destination
+  (chauffeurnet.stock_envs), not arrived by the time limit; recovery, not back on a lane
+  centre.
 - success: nudge ``pass`` (the ego's rear is past the parked car's front); recovery ``recover``
   (over the last 2 s, within 0.5 m of a lane centre and 0.1 rad of its heading); slow car
   ``slow`` (no collision and never stuck); signalized intersection and the rest ``pass``.
@@ -26,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from chauffeurnet.evaluation.geometry import fit_to_lanes, project_on_polyline
+from chauffeurnet.scenario_names import judged_as
 from rasterizer.scene import LightState, MapData
 
 STANDING_SPEED_MPS = 0.5
@@ -48,7 +50,12 @@ GENERIC_LABELS = ("pass", "collide", "offroad", "stuck")
 
 
 def labels_of(scenario: str) -> tuple[str, ...]:
-    return (*LABELS.get(scenario, GENERIC_LABELS), "error")
+    return (*LABELS.get(judged_as(scenario), GENERIC_LABELS), "error")
+
+
+def success_of(scenario: str) -> str:
+    """The outcome label that counts as success on a scenario."""
+    return SUCCESS.get(judged_as(scenario), "pass")
 
 
 @dataclass
@@ -70,6 +77,9 @@ class Trace:
     arrived: bool
     dt_s: float = 0.2  # between frames
     sim_dt_s: float = 0.1  # between ticks
+    ego_caused_collision: bool = False  # the ego closed the gap (chauffeurnet.sim.blame)
+    must_arrive: bool = False  # stuck unless it arrived (stock envs with a destination)
+    route_has_end: bool = True  # False: no destination, route completion is not defined
 
 
 def standing_with_free_way_s(trace: Trace) -> float:
@@ -148,8 +158,9 @@ def recovered(trace: Trace) -> bool:
 
 
 def outcome(trace: Trace) -> str:
-    """The label of one episode (see the module docstring for the rules)."""
-    scenario = trace.scenario
+    """The label of one episode (see the module docstring for the rules; a harder variant is
+    judged by its parent's)."""
+    scenario = judged_as(trace.scenario)
     if trace.crashed:
         return "collide"
     if trace.offroad_ticks and scenario not in ("nudge", "slow-car"):
@@ -159,10 +170,10 @@ def outcome(trace: Trace) -> str:
     stuck = standing_with_free_way_s(trace) >= STUCK_STANDING_S
     if scenario == "nudge":
         stuck = stuck or not passed_parked_car(trace)
-    elif scenario == "signalized-intersection":
+    elif scenario == "signalized-intersection" or trace.must_arrive:
         stuck = stuck or not trace.arrived
     elif scenario == "recovery":
         stuck = stuck or not recovered(trace)
     if stuck:
         return "stuck"
-    return SUCCESS.get(scenario, "pass")
+    return success_of(scenario)

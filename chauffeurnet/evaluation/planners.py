@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from chauffeurnet.config_checks import ConfigError
 from chauffeurnet.planning.constant_velocity import ConstantVelocityPlanner
 from chauffeurnet.planning.plan import Planner
 
@@ -33,21 +34,30 @@ def absolute_spec(spec: str, to_absolute) -> str:
 
 def make_planner(spec: str, device: str = "cpu") -> Planner | BCPolicy | None:
     """The planner of ``spec``; None for the expert, which drives itself (no controller). A
-    clone (``bc:``) has ``act(scene)`` instead of ``plan``: it commands the car directly."""
+    clone (``bc:``) has ``act(scene)`` instead of ``plan``: it commands the car directly.
+
+    A missing file raises FileNotFoundError; a file that does not load as a checkpoint of the
+    kind the spec names (a README, a clone's checkpoint given without ``bc:``) ConfigError, both
+    naming ``planner=`` and the spec."""
     if spec == EXPERT:
         return None
     if spec == "constant-velocity":
         return ConstantVelocityPlanner()
     bc_path = bc_checkpoint(spec)
-    if bc_path is not None:
-        from chauffeurnet.baselines.highway_policy import BCPolicy
-
-        return BCPolicy.from_checkpoint(bc_path)
-    path = Path(spec)
+    path = bc_path or Path(spec)
     if not path.exists():
         raise FileNotFoundError(
             f"planner={spec!r} is neither 'expert', 'constant-velocity', 'bc:PATH' nor an "
             "existing checkpoint file")
-    from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
+    kind = "behavioural-cloning" if bc_path is not None else "ChauffeurNet"
+    try:
+        if bc_path is not None:
+            from chauffeurnet.baselines.highway_policy import BCPolicy
 
-    return ChauffeurNetPlanner(path, device)
+            return BCPolicy.from_checkpoint(bc_path)
+        from chauffeurnet.planning.chauffeurnet_planner import ChauffeurNetPlanner
+
+        return ChauffeurNetPlanner(path, device)
+    except Exception as e:  # unreadable, other fields, other weights: not a planner of this kind
+        raise ConfigError(f"planner={spec!r} does not load as a {kind} checkpoint "
+                          f"({type(e).__name__}: {e})") from e

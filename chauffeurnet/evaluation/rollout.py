@@ -19,12 +19,20 @@ import numpy as np
 import chauffeurnet.sim  # noqa: F401  (registers the environments)
 from chauffeurnet.data.episode import Episode
 from chauffeurnet.data.recorder import Recorder
+from chauffeurnet.evaluation.geometry import truncate_polyline
 from chauffeurnet.evaluation.outcomes import Trace
 from chauffeurnet.planning.controller import ControllerConfig, PurePursuitController
 from chauffeurnet.planning.plan import Plan, Planner
 from chauffeurnet.scenario_names import env_id, is_ours
+from chauffeurnet.sim.blame import ego_caused_collision
 from chauffeurnet.sim.control import action_from, ego_state, take_over
-from chauffeurnet.sim.stock import adopt_stock_env, step_stock
+from chauffeurnet.sim.stock import (
+    adopt_stock_env,
+    destination_along_m,
+    make_stock_env,
+    step_stock,
+    stock_time_limit_s,
+)
 
 
 @dataclass(frozen=True)
@@ -59,11 +67,18 @@ def run_rollout(
     env_config = {"ego": "expert", "simulation_frequency": config.simulation_hz,
                   "policy_frequency": config.simulation_hz}
     stock = not is_ours(scenario)  # highway-env's own: driven through chauffeurnet.sim.stock
-    if not stock:  # ours: the event (parked car, leader, light...) after the warm-up
+    render_mode = "rgb_array" if render else None
+    if stock:  # long enough for the expert to arrive (chauffeurnet.stock_envs)
+        limit_s = stock_time_limit_s(env_id(scenario))
+        if limit_s is not None:
+            env_config["duration"] = limit_s
+    else:  # ours: the event (parked car, leader, light...) after the warm-up
         env_config["event_delay_s"] = config.warmup_s
     env_config.update(config.env_config)
-    env = gymnasium.make(env_id(scenario), config=env_config,
-                         render_mode="rgb_array" if render else None)
+    if stock:
+        env = make_stock_env(env_id(scenario), env_config, render_mode)
+    else:
+        env = gymnasium.make(env_id(scenario), config=env_config, render_mode=render_mode)
     clock = {"simulation": 0.0, "planning": 0.0, "other": 0.0}
     try:
         t0 = time.perf_counter()
@@ -83,7 +98,7 @@ def run_rollout(
         direct = hasattr(planner, "act")  # the end-to-end clone: (steering_left_rad, accel)
         speed_at_plan = elapsed_s = 0.0
         takeover_frame = 0
-        crashed, offroad_ticks, red = False, 0, 0
+        crashed, ego_caused, offroad_ticks, red = False, False, 0, 0
         tick, done = 0, False
         while not done:
             if tick == warmup_ticks:
@@ -120,8 +135,13 @@ def run_rollout(
             clock["simulation"] += time.perf_counter() - t0
             tick += 1
             elapsed_s += 1.0 / config.simulation_hz
+            # A crash in the warm-up (stock traffic hitting the expert) ends the episode before
+            # the planner drives; it counts as the episode's collision, the same for every
+            # planner on that seed. Blame is read at the crash's own tick.
+            if info["crashed"] and not crashed:
+                ego_caused = ego_caused_collision(env)
+                crashed = True
             if tick > warmup_ticks:
-                crashed |= bool(info["crashed"])
                 offroad_ticks += int(info["offroad"])
                 red += int(info["red_light_violation"])
             done = terminated or truncated
@@ -131,8 +151,14 @@ def run_rollout(
                 if render:
                     frames_rgb.append(env.render())
                 clock["other"] += time.perf_counter() - t0
+        route_m, must_arrive, route_has_end = episode.route_m, False, True
+        if stock:  # judged along the route to the env's destination, if it has one
+            along_m = destination_along_m(env)
+            must_arrive = route_has_end = along_m is not None
+            if along_m is not None:
+                route_m = truncate_polyline(route_m, along_m)
         trace = Trace(
-            scenario=scenario, the_map=episode.map, route_m=episode.route_m,
+            scenario=scenario, the_map=episode.map, route_m=route_m,
             times_s=episode.times_s[takeover_frame:], ego=episode.ego[takeover_frame:],
             agents=episode.agents[takeover_frame:],
             agents_valid=episode.agents_valid[takeover_frame:],
@@ -140,7 +166,8 @@ def run_rollout(
             light_states=episode.light_states[takeover_frame:],
             crashed=crashed, offroad_ticks=offroad_ticks, red_light_violations=red,
             arrived=bool(info.get("arrived", False)), dt_s=config.plan_dt_s,
-            sim_dt_s=1.0 / config.simulation_hz,
+            sim_dt_s=1.0 / config.simulation_hz, ego_caused_collision=ego_caused,
+            must_arrive=must_arrive, route_has_end=route_has_end,
         )
         return Rollout(trace, takeover_frame, plans, clock, episode, frames_rgb)
     finally:

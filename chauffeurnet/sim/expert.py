@@ -16,11 +16,21 @@ i.e. to the driver's RIGHT (world heading decreases); negative turns left.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from highway_env import utils
+from highway_env.road.lane import CircularLane, SineLane
+from highway_env.vehicle.behavior import IDMVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
-from chauffeurnet.sim.road import LaneIndex, neighbours_with_gaps, opposed_lanes, same_direction
+from chauffeurnet.sim.road import (
+    LaneIndex,
+    lanes_ahead,
+    neighbours_with_gaps,
+    opposed_lanes,
+    same_direction,
+)
 from chauffeurnet.sim.vehicles import TrafficVehicle
 
 
@@ -61,6 +71,10 @@ class EgoVehicle(TrafficVehicle):
     ABORT_ROOM_M = 8.0  # bumper to bumper behind the obstacle to abort a pass into
     MAX_COMMAND_STEERING_RAD = np.pi / 3
     MAX_COMMAND_ACC_MPS2 = 6.0
+
+    # Our scenarios' limits already fit their curves; highway-env's own roads carry 20 m/s on
+    # 20 m radii, so in those the expert also keeps curves within this (chauffeurnet.sim.stock)
+    curve_lateral_acc_mps2: float | None = None
 
     def __init__(self, road, position, heading: float = 0.0, speed: float = 0.0,
                  mode: str = "expert") -> None:
@@ -123,6 +137,66 @@ class EgoVehicle(TrafficVehicle):
         if ego_vehicle is self and self._stationary(front_vehicle):
             gap_m += self.STATIC_STANDOFF_M
         return gap_m
+
+    def rules_acceleration(self) -> float:
+        """Our traffic's rules; yielding at a merge to highway-env's stock traffic, which knows
+        no priorities (on roundabout-v0's ring, its cars enter without looking); and, where
+        ``curve_lateral_acc_mps2`` is set, speeds that keep curves within it."""
+        acc = min(super().rules_acceleration(), self._unyielding_traffic_acceleration())
+        if self.curve_lateral_acc_mps2 is not None:
+            acc = min(acc, self._curve_acceleration(self.curve_lateral_acc_mps2))
+        return acc
+
+    def _curve_acceleration(self, lateral_acc_mps2: float) -> float:
+        """Anticipate each curve ahead (like a lower limit) at sqrt(lateral_acc * radius)."""
+        path = lanes_ahead(self.road.network, self.lane_index, self.route, self.position,
+                           self.LOOKAHEAD_M)
+        v_mps = max(self.speed, 0.0)
+        acc = np.inf
+        for _, lane, start_m in path:
+            radius_m = _min_radius_m(lane)
+            if radius_m is None:
+                continue
+            reach_m = max(start_m - self.LENGTH / 2, 0.0)
+            allowed_mps = np.sqrt(lateral_acc_mps2 * radius_m
+                                  + 2 * self.LIMIT_DECEL_MPS2 * reach_m)
+            acc = min(acc, self._free_acceleration(v_mps, allowed_mps))
+        return acc
+
+    def _unyielding_traffic_acceleration(self) -> float:
+        """Stop before the next node where another lane joins ours if a stock vehicle on it is
+        due there within ``YIELD_GAP_S`` of the ego (unless it is too late to stop
+        comfortably: then the ego is committed)."""
+        stock = [v for v in self.road.vehicles
+                 if isinstance(v, IDMVehicle) and not isinstance(v, TrafficVehicle)]
+        if not stock:
+            return np.inf
+        path = lanes_ahead(self.road.network, self.lane_index, self.route, self.position,
+                           self.YIELD_HORIZON_M)
+        v_mps = max(self.speed, 0.0)
+        for (before, _, _), (index, lane, start_m) in itertools.pairwise(path):
+            gap_m = start_m - self.LENGTH / 2
+            if gap_m > self.YIELD_HORIZON_M:
+                return np.inf
+            if gap_m < 0 or v_mps**2 / (2 * max(gap_m, 0.05)) > -self.COMFORT_ACC_MIN:
+                continue  # at or past the node, or committed to it: look further on
+            t_me_s = self._reach_time_s(start_m, v_mps, lane.speed_limit or self.target_speed)
+            node = index[0]
+            for other in stock:
+                other_path = lanes_ahead(self.road.network, other.lane_index,
+                                         getattr(other, "route", None), other.position,
+                                         self.YIELD_HORIZON_M, max_lanes=3)
+                for other_index, other_lane, other_start_m in other_path:
+                    if other_index[1] != node:
+                        continue
+                    if other_index[:2] == before[:2]:
+                        break  # on our own road behind or beside us: no merge
+                    reach_m = other_start_m + other_lane.length
+                    t_other_s = reach_m / max(other.speed, 0.5)
+                    if reach_m > -other.LENGTH and abs(t_other_s - t_me_s) < self.YIELD_GAP_S:
+                        return self._stop_acceleration(gap_m, v_mps)
+                    break
+        return np.inf
 
     def change_lane_policy(self) -> None:
         """Stock MOBIL, except that a stationary obstacle ahead allows changing at low speed,
@@ -216,3 +290,13 @@ class EgoVehicle(TrafficVehicle):
             return False
         self.timer = 0
         return True
+
+
+def _min_radius_m(lane) -> float | None:
+    """The tightest radius of a circular or sine lane [m]; None for a straight one."""
+    if isinstance(lane, CircularLane):
+        return float(lane.radius)
+    if isinstance(lane, SineLane):
+        curvature = abs(lane.amplitude) * lane.pulsation**2  # the most of A sin(w s)
+        return float(1.0 / curvature) if curvature > 0 else None
+    return None

@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import math
 import multiprocessing
+import shutil
 import time
 import warnings
 from contextlib import nullcontext
@@ -24,6 +25,7 @@ from torch.utils.data import DataLoader, Subset
 from tqdm import tqdm
 
 from chauffeurnet.atomic import atomic_path
+from chauffeurnet.config_checks import ConfigError, require_int
 from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig, split_episodes
 from chauffeurnet.data.perturb import PerturbationConfig
@@ -197,8 +199,30 @@ def validate(
     return metrics
 
 
+# What a run writes into its out_dir; overwrite=true removes them before starting afresh.
+RUN_FILES = ("last.pt", "best.pt", "nonfinite.pt", "metrics.csv", "snapshots", "tensorboard")
+
+
+def check_config(cfg: DictConfig) -> None:
+    """Raise ConfigError, naming the option and its value, for a value the run cannot use."""
+    for option, minimum in (("steps", 1), ("batch_size", 1), ("val_every", 1),
+                            ("val_batches", 1), ("log_every", 1), ("seed", 0), ("threads", 0),
+                            ("data.workers", 0)):
+        require_int(option, OmegaConf.select(cfg, option), minimum)
+    for option, minimum in (("stop_at_step", 0), ("snapshot_every", 1)):  # null: unused
+        if (value := OmegaConf.select(cfg, option)) is not None:
+            require_int(option, value, minimum)
+    if cfg.resume and cfg.overwrite:
+        raise ConfigError("resume=true and overwrite=true: continue the run in out_dir or "
+                          "replace it, not both")
+
+
 def run_training(cfg: DictConfig) -> dict[str, Any]:
-    """Train one model as ``cfg`` says (conf/train.yaml); returns the final metrics."""
+    """Train one model as ``cfg`` says (conf/train.yaml); returns the final metrics.
+
+    An out_dir that holds a run (last.pt or best.pt) is continued with resume=true, replaced
+    with overwrite=true, and otherwise refused (FileExistsError) before anything is written."""
+    check_config(cfg)
     runtime = init_runtime(cfg.device)
     try:
         # Two processes training into one out_dir would interleave last.pt, best.pt and the
@@ -219,6 +243,19 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
                          f"val_every={cfg.val_every}: snapshots are written at validations")
     out_dir = Path(cfg.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    earlier = [name for name in ("last.pt", "best.pt") if (out_dir / name).exists()]
+    if earlier and not cfg.resume:
+        if not cfg.overwrite:
+            raise FileExistsError(
+                f"out_dir={out_dir} holds a run ({', '.join(earlier)}): resume=true continues "
+                "it, overwrite=true replaces it (its checkpoints, log and snapshots)")
+        if runtime.is_main:
+            for name in RUN_FILES:
+                path = out_dir / name
+                if path.is_dir():
+                    shutil.rmtree(path)
+                else:
+                    path.unlink(missing_ok=True)
     config = OmegaConf.to_container(cfg, resolve=True)
     device = runtime.device
     precision = resolve_precision(cfg.precision, device)

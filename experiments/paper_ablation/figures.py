@@ -1,5 +1,6 @@
-"""The report's figures: Figure 7 as stacked bars (ours beside the paper's) and Figure 8 (open-
-loop L2 error per waypoint, clean and perturbed, beside constant velocity)."""
+"""The report's figures: Figure 7 as stacked bars (ours beside the paper's, the success rate's
+95 % Wilson interval as an error bar) and Figure 8 (open-loop L2 error per waypoint, clean and
+perturbed, beside constant velocity)."""
 
 from __future__ import annotations
 
@@ -10,10 +11,17 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # after use("Agg"): no display here
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from chauffeurnet.training.plots import save_figure
-from experiments.paper_ablation.paper import FIGURE7_LABELS, MODELS, PAPER_SCENARIOS, model_title
+from experiments.paper_ablation.paper import (
+    EPISODES_PER_SCENARIO,
+    FIGURE7_LABELS,
+    MODELS,
+    PAPER_SCENARIOS,
+    model_title,
+)
 from experiments.paper_ablation.tables import Figure7Entry
 
 # One colour per kind of outcome; the success label differs per scenario (pass, recover, slow).
@@ -39,7 +47,8 @@ def _stack(entry: Figure7Entry, ours: bool) -> list[tuple[str, float]]:
 
 
 def figure7_chart(entries: list[Figure7Entry], out_png: Path) -> Path:
-    """One panel per scenario; per model a solid bar (ours) beside a hatched one (the paper)."""
+    """One panel per scenario; per model a solid bar (ours) beside a hatched one (the paper),
+    with the 95 % Wilson interval of the success rate at the top of its segment."""
     fig, axes = plt.subplots(1, len(PAPER_SCENARIOS), figsize=(15, 5), sharey=True)
     width = 0.4
     for ax, scenario in zip(axes, PAPER_SCENARIOS, strict=True):
@@ -51,8 +60,9 @@ def figure7_chart(entries: list[Figure7Entry], out_png: Path) -> Path:
                     ax.text(x, 50, "no results", rotation=90, ha="center", va="center",
                             fontsize=8, color="dimgray")
                     continue
+                stack = _stack(entry, ours)
                 bottom = 0.0
-                for kind, value in _stack(entry, ours):
+                for kind, value in stack:
                     ax.bar(x, value, width, bottom=bottom, color=OUTCOME_COLOURS[kind],
                            hatch=None if ours else "//", edgecolor="white" if ours else "black",
                            alpha=1.0 if ours else 0.6, linewidth=0.6)
@@ -61,10 +71,18 @@ def figure7_chart(entries: list[Figure7Entry], out_png: Path) -> Path:
                                 va="center", fontsize=7,
                                 bbox={"facecolor": "white", "alpha": 0.75, "lw": 0, "pad": 1})
                     bottom += value
+                # The success segment is at the bottom, so its top is the success rate; the
+                # other segments' edges are sums of rates, which have no interval of their own.
+                success = stack[0][1]
+                low, high = (entry.ours_ci_pct if ours else entry.paper_ci_pct)[0]
+                ax.errorbar(x, success, yerr=[[success - low], [high - success]], fmt="none",
+                            ecolor="black", elinewidth=1.2, capsize=4, capthick=1.2, zorder=5)
         ax.set_xticks(range(len(mine)), [model_title(e.model) for e in mine], fontsize=11)
         ax.set_xticks([i + s * width / 2 for i in range(len(mine)) for s in (-1, 1)],
-                      ["ours", "paper"] * len(mine), minor=True, fontsize=7)
-        ax.tick_params(axis="x", which="major", length=0, pad=14)
+                      [text for e in mine for text in (f"ours\nn={e.episodes}",
+                                                       f"paper\nn={EPISODES_PER_SCENARIO}")],
+                      minor=True, fontsize=7)
+        ax.tick_params(axis="x", which="major", length=0, pad=22)
         ax.set_xlim(-0.6, len(mine) - 0.4)
         ax.set_title(f"{scenario} ({' / '.join(FIGURE7_LABELS[scenario])})")
         ax.set_ylim(0, 100)
@@ -75,9 +93,11 @@ def figure7_chart(entries: list[Figure7Entry], out_png: Path) -> Path:
     handles = [Patch(color=c, label=names[k]) for k, c in OUTCOME_COLOURS.items()]
     handles.append(Patch(facecolor="white", edgecolor="black", hatch="//",
                          label="hatched: the paper's Figure 7"))
+    handles.append(Line2D([], [], color="black", marker="_", markersize=8, linewidth=1.2,
+                          label="95 % Wilson interval of success"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=9,
                frameon=False)
-    fig.suptitle("Closed loop (Figure 7): ours beside the paper's, percent of the episodes "
+    fig.suptitle("Closed loop (Figure 7): ours beside the paper's, percent of the n episodes "
                  "of each scenario (the paper: 20 variations)")
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     return save_figure(fig, out_png, dpi=120)

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from chauffeurnet.atomic import write_text_atomic
+from chauffeurnet.evaluation.suite import write_csv
 from chauffeurnet.training.plots import plot_training_curves
 from experiments.paper_ablation.figures import figure7_chart, figure8_plot
 from experiments.paper_ablation.layout import ModelSources
@@ -44,13 +45,6 @@ def _last_step(metrics_csv: Path | None) -> int | None:
     with metrics_csv.open() as f:
         steps = [int(r["step"]) for r in csv.DictReader(f) if r.get("step")]
     return max(steps, default=None)
-
-
-def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 def _same_constant_velocity(open_loop: Mapping[str, Mapping[str, Mapping[str, float]]]) -> bool:
@@ -123,7 +117,7 @@ def build_report(out_dir: Path, models: Mapping[str, ModelSources],
     entries = figure7_entries(ours)
     looked_in = {m: [Path(_shown(d)) for d in src.closed_loop_dirs] for m, src in models.items()}
     write_text_atomic(out_dir / "figure7.md", figure7_markdown(entries, looked_in))
-    _write_csv(out_dir / "figure7.csv", figure7_csv_rows(entries))
+    write_csv(out_dir / "figure7.csv", figure7_csv_rows(entries))
     figure7_chart(entries, out_dir / "figure7.png")
 
     lines = ["# The paper's ablation (M0..M4) on highway-env", "",

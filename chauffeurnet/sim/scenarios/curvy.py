@@ -125,19 +125,23 @@ class RecoveryEnv(CurvyRoadEnv):
 
     def _perturbation(self) -> dict:
         if not hasattr(self, "_drawn_perturbation"):
-            rng = self.np_random
             if self.is_standard_variation():
                 drawn = {"lateral_m": self.LATERALS_M[self.scenario_seed % 4],
                          "heading_rad": self.HEADINGS_RAD[self.scenario_seed // 4],
                          "speed_mps": 10.0}
             else:
-                drawn = {"lateral_m": float(rng.uniform(-0.8, 0.8)),
-                         "heading_rad": float(rng.uniform(-0.15, 0.15)),
-                         "speed_mps": float(rng.uniform(8.0, 13.0))}
+                drawn = self._draw_perturbation()
             given = self.config["perturbation"] or {}
             self._drawn_perturbation = {k: given.get(k) if given.get(k) is not None else v
                                         for k, v in drawn.items()}
         return self._drawn_perturbation
+
+    def _draw_perturbation(self) -> dict:
+        """The perturbation of a seed outside the standard variations."""
+        rng = self.np_random
+        return {"lateral_m": float(rng.uniform(-0.8, 0.8)),
+                "heading_rad": float(rng.uniform(-0.15, 0.15)),
+                "speed_mps": float(rng.uniform(8.0, 13.0))}
 
     def _reset(self) -> None:
         self.__dict__.pop("_drawn_perturbation", None)

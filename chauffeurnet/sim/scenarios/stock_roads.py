@@ -11,6 +11,7 @@ from highway_env.envs.roundabout_env import RoundaboutEnv as StockRoundaboutEnv
 
 from chauffeurnet.sim.base_env import ChauffeurEnv
 from chauffeurnet.sim.road import SignalRoad
+from chauffeurnet.sim.wrecks import clear_wrecks
 
 
 class MergeEnv(ChauffeurEnv):
@@ -93,22 +94,9 @@ class RoundaboutEnv(ChauffeurEnv):
                 lane.speed_limit, lane.priority = self.config["link_limit_mps"], 0
         return self._new_road(network)
 
-    WRECK_CLEARED_S = 1.0
-
     def _after_policy_step(self) -> None:
-        """Clear wrecks of traffic after ``WRECK_CLEARED_S``: two cars leaving the two-lane ring
-        side by side can collide (highway-env's lane keeping), and their wreck would block the
-        ego until the time limit. The ego and anything it hit are never removed."""
-        ego = self.vehicle
-        wrecks = self.__dict__.setdefault("_wreck_since_s", {})
-        kept = []
-        for v in self.road.vehicles:
-            if v is not ego and v.crashed and not ego.crashed:
-                since_s = wrecks.setdefault(id(v), self.time)
-                if self.time - since_s >= self.WRECK_CLEARED_S:
-                    continue
-            kept.append(v)
-        self.road.vehicles = kept
+        clear_wrecks(self.road, self.vehicle, self.time, self.__dict__.setdefault(
+            "_wreck_since_s", {}))
 
     def _make_vehicles(self) -> None:
         self._wreck_since_s = {}

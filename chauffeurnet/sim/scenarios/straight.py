@@ -23,7 +23,8 @@ class HighwayEnv(ChauffeurEnv):
     def default_config(cls) -> dict:
         config = super().default_config()
         config.update({"lanes": 3, "zones": 6, "zone_length_m": 250.0, "vehicles_count": 24,
-                       "truck_fraction": 0.15, "destination_m": 700.0, "duration_s": 40.0})
+                       "truck_fraction": 0.15, "destination_m": 700.0, "duration_s": 40.0,
+                       "traffic_min_gap_m": 20.0})
         return config
 
     def _make_road(self) -> SignalRoad:
@@ -63,7 +64,7 @@ class HighwayEnv(ChauffeurEnv):
             self._add_traffic(index, local_m, min(target, zone_limit) * 0.95, f"h{zones}",
                               target_speed_mps=target,
                               truck=bool(rng.uniform() < self.config["truck_fraction"]),
-                              min_gap_m=20.0)
+                              min_gap_m=self.config["traffic_min_gap_m"])
 
     def _destination_on_chain(self, prefix: str, s_m: float) -> tuple[str, str, float]:
         length_m = self.config["zone_length_m"]
