@@ -8,9 +8,9 @@ from weakref import WeakKeyDictionary
 import numpy as np
 from highway_env.road.lane import AbstractLane
 from highway_env.road.road import Road, RoadNetwork
-from highway_env.vehicle.objects import Landmark
 
 from chauffeurnet.sim.lights import SignalController
+from chauffeurnet.sim.nearby import SEARCH_MARGIN_M, candidates
 
 if TYPE_CHECKING:
     from highway_env.vehicle.kinematics import Vehicle
@@ -63,8 +63,9 @@ def neighbours_with_gaps(road: Road, vehicle: Vehicle, lane_index: LaneIndex | N
     connected to it, with the gaps it measured: ``(front, front_gap_m, rear, rear_gap_m)``,
     centre to centre along those lanes (inf where there is no such vehicle). Unlike stock, a
     connected lane pointing back the way we came (the opposite carriageway that starts where
-    an exit lane ends) is not a continuation. A function, not a method: our vehicles also
-    drive on highway-env's own roads."""
+    an exit lane ends) is not a continuation. Only ``candidates`` near the searched lanes are
+    projected (``chauffeurnet.sim.nearby``). A function, not a method: our vehicles also drive
+    on highway-env's own roads."""
     lane_index = lane_index or vehicle.lane_index
     if not lane_index:
         return None, np.inf, None, np.inf
@@ -85,12 +86,10 @@ def neighbours_with_gaps(road: Road, vehicle: Vehicle, lane_index: LaneIndex | N
                 searched.append((prev, -prev.length))
     s_front = s_rear = None
     v_front = v_rear = None
-    for v in road.vehicles + road.objects:
-        if v is vehicle or isinstance(v, Landmark):
-            continue
+    for v in candidates(road, vehicle, [search_lane for search_lane, _ in searched]):
         for search_lane, offset_m in searched:
             s_v, lat_v = search_lane.local_coordinates(v.position)
-            if not search_lane.on_lane(v.position, s_v, lat_v, margin=1):
+            if not search_lane.on_lane(v.position, s_v, lat_v, margin=SEARCH_MARGIN_M):
                 continue
             s_v += offset_m
             if s_m <= s_v and (s_front is None or s_v <= s_front):

@@ -8,6 +8,8 @@ involve the ego are cleared (``chauffeurnet.sim.wrecks``). Time limits and desti
 
 from __future__ import annotations
 
+import types
+
 import gymnasium
 import numpy as np
 from gymnasium.envs.registration import registry
@@ -15,6 +17,7 @@ from highway_env.envs.common.abstract import AbstractEnv
 from highway_env.vehicle.behavior import IDMVehicle
 
 from chauffeurnet.sim.expert import EgoVehicle
+from chauffeurnet.sim.nearby import stock_neighbour_vehicles
 from chauffeurnet.sim.road import is_offroad, lanes_ahead
 from chauffeurnet.sim.wrecks import clear_wrecks
 from chauffeurnet.stock_envs import ARRIVAL_MARGIN_M, ROUTE_HORIZON_M, STOCK_ENVS
@@ -80,6 +83,8 @@ def adopt_stock_env(env) -> EgoVehicle:
     elif route:
         ego.route = list(route)
     u.road.vehicles[u.road.vehicles.index(stock)] = ego
+    # the same search as the stock road's, without projecting every vehicle on every lane
+    u.road.neighbour_vehicles = types.MethodType(stock_neighbour_vehicles, u.road)
     u.controlled_vehicles = [ego]
     u.chauffeur_destination, u.chauffeur_destination_along_m = _route_end(u, ego)
     u.chauffeur_wrecks = {}  # id -> time of the crash, for clear_wrecks
