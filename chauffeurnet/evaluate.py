@@ -18,7 +18,8 @@ from chauffeurnet.evaluation.planners import absolute_spec, make_planner
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate, summary_markdown
 from chauffeurnet.planning.controller import ControllerConfig
-from chauffeurnet.scenario_names import env_id
+from chauffeurnet.scenario_names import env_id, is_ours
+from chauffeurnet.sim.stock import check_drivable
 
 
 def rollout_config(rollout: DictConfig) -> RolloutConfig:
@@ -42,6 +43,8 @@ def check_config(cfg: DictConfig, planner: str, rollout: RolloutConfig) -> None:
         raise ConfigError("scenarios=[]: name at least one scenario")
     for name in cfg.scenarios:
         try:
+            if not is_ours(name):  # a stock env that our ego cannot drive (parking) is refused
+                check_drivable(env_id(name))
             env_id(name)
         except ValueError as e:
             raise ConfigError(f"scenarios: {e}") from e

@@ -47,6 +47,7 @@ def compose_evaluate(*overrides: str):
     ("episodes=2.5", r"episodes=2\.5: expected an integer >= 1"),
     ("seed_offset=-3", r"seed_offset=-3: expected an integer >= 0"),
     ("scenarios=[nudgee]", r"scenarios: unknown scenario 'nudgee'"),
+    ("scenarios=[stock/parking-v0]", r"scenarios: stock/parking-v0: a goal-conditioned task"),
 ])
 def test_bad_options_are_named_before_any_work(override, named):
     cfg = compose_evaluate(override)
