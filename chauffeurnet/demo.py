@@ -8,9 +8,9 @@ rollout videos.
     python -m chauffeurnet.demo [--out outputs/demo] [--checkpoint PATH] [--episodes 2]
     python -m chauffeurnet.demo --train-steps 1500      # ``make demo-train``: train one too
 
-By default the model is the committed checkpoint of experiments/results/training/ (model card
-there); with ``--train-steps`` the demo collects ``--train-episodes`` more expert episodes and
-trains M4 on them at the cpu preset first.
+By default the model is models/chauffeurnet.pt (model card models/chauffeurnet.md), evaluated
+under the settings it carries; with ``--train-steps`` the demo collects ``--train-episodes``
+more expert episodes and trains M4 on them at the cpu preset first.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from hydra import compose, initialize_config_dir
 
 from chauffeurnet.atomic import write_text_atomic
 from chauffeurnet.data.collection import collect, plan_jobs
+from chauffeurnet.evaluation.planners import planner_rollout
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate, summary_markdown
 from chauffeurnet.planning.controller import ControllerConfig
@@ -33,17 +34,10 @@ from chauffeurnet.training.plots import plot_training_curves
 
 PAPER_SCENARIOS = ["nudge", "recovery", "slow-car"]
 REPO = Path(__file__).resolve().parents[1]
-# The model of experiments/results/training/README.md (model card there) and the curves of its
-# eight training stages: M4, 21,500 steps, the last 1,500 with the perturbed examples' imitation
-# weighted 1.0.
-RESULTS = REPO / "experiments/results"
-COMMITTED_CHECKPOINT = RESULTS / "training/ablation_m4_piw1_21k5.pt"
-COMMITTED_METRICS = [RESULTS / path for path in (
-    "training/ablation_m4_metrics.csv", "training/ablation_m4_long_metrics.csv",
-    "recovery_rejoin/m4_rejoin_metrics.csv", "recovery_rejoin/m4_rejoin_long_metrics.csv",
-    "nudge_undivided/m4_ft_metrics.csv", "nudge_undivided/m4_ft2_metrics.csv",
-    "training/ablation_m4_ema_v5_1000_metrics.csv", "training/ablation_m4_piw1_metrics.csv")]
-COMMITTED_LOOKAHEAD_S = 0.6  # this model's controller look-ahead (model card)
+# The product's model (model card models/chauffeurnet.md) and the curves of its eight training
+# stages in one CSV.
+COMMITTED_CHECKPOINT = REPO / "models/chauffeurnet.pt"
+COMMITTED_METRICS = REPO / "models/chauffeurnet_metrics.csv"
 DEMO_SEED = 2000
 TRAIN_SEED = 3000  # the demo's training episodes: apart from the suite's seeds and the demo's
 # the paper's three scenarios weigh most, as in the ablation's data (conf/collect.yaml's names)
@@ -68,8 +62,8 @@ def train_demo_model(out_dir: Path, steps: int, episodes: int, workers: int) -> 
 def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int,
              train_steps: int = 0, train_episodes: int = 60,
              lookahead_s: float | None = None) -> Path:
-    """``lookahead_s``: the controller's look-ahead for the model (None: the committed
-    model's own when it is the one evaluated, else the controller's default)."""
+    """``lookahead_s``: the controller's look-ahead for the model (None: the one its checkpoint
+    carries, else the controller's default)."""
     start = time.perf_counter()
     out_dir.mkdir(parents=True, exist_ok=True)
     data_dir = out_dir / "episodes"
@@ -79,7 +73,7 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
     for name in SCENARIOS:
         path = data_dir / f"{file_stem(name, DEMO_SEED)}.npz"
         pictures += render_episode_frames(path, [40], out_dir / "pictures")  # takeover, 8 s
-    metrics_csv = COMMITTED_METRICS if checkpoint == COMMITTED_CHECKPOINT else None
+    metrics_csv = [COMMITTED_METRICS] if checkpoint == COMMITTED_CHECKPOINT else None
     if train_steps > 0:
         run_dir = train_demo_model(out_dir, train_steps, train_episodes, workers)
         checkpoint, metrics_csv = run_dir / "best.pt", [run_dir / "metrics.csv"]
@@ -88,10 +82,10 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
         curves = plot_training_curves(metrics_csv, out_dir / "training_curves.png",
                                       f"training curves of {checkpoint.name}")
     planners = ["expert", "constant-velocity"] + ([str(checkpoint)] if checkpoint else [])
-    if lookahead_s is None and checkpoint == COMMITTED_CHECKPOINT:
-        lookahead_s = COMMITTED_LOOKAHEAD_S
-    model_rollout = None if lookahead_s is None else RolloutConfig(
+    base = RolloutConfig() if lookahead_s is None else RolloutConfig(
         controller=ControllerConfig(lookahead_time_s=lookahead_s))
+    model_rollout = None if checkpoint is None else planner_rollout(
+        str(checkpoint), base, given=[] if lookahead_s is None else ["lookahead_time_s"])
     tables = []
     for planner in planners:
         is_model = planner == str(checkpoint)
@@ -108,9 +102,9 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
         lines += ["", f"## Training curves of `{checkpoint}`", "",
                   f"![training curves]({curves.relative_to(out_dir)})"]
     lines += ["", "## Closed loop on the paper's scenarios", ""]
-    if lookahead_s is not None:
-        lines += [f"The model's plans are tracked with a {lookahead_s} s controller look-ahead.",
-                  ""]
+    if model_rollout is not None:
+        lines += [f"The model's plans are tracked with a "
+                  f"{model_rollout.controller.lookahead_time_s} s controller look-ahead.", ""]
     for label, result in tables:
         lines += [summary_markdown(result.summary, label), ""]
         lines += [f"![{v.stem}]({v.relative_to(out_dir)})"
@@ -134,9 +128,8 @@ def main() -> None:
     parser.add_argument("--train-episodes", type=int, default=60,
                         help="expert episodes collected for that training")
     parser.add_argument("--lookahead-s", type=float, default=None,
-                        help="the controller's look-ahead time for the model (default: "
-                             f"{COMMITTED_LOOKAHEAD_S} s for the committed model, else "
-                             "the controller's own default)")
+                        help="the controller's look-ahead time for the model (default: the "
+                             "one its checkpoint carries, else the controller's own)")
     args = parser.parse_args()
     checkpoint = None if str(args.checkpoint) == "none" else args.checkpoint
     report = run_demo(args.out, checkpoint, args.episodes, args.workers, args.train_steps,

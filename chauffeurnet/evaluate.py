@@ -14,7 +14,7 @@ from hydra.utils import to_absolute_path
 from omegaconf import DictConfig, OmegaConf
 
 from chauffeurnet.config_checks import ConfigError, require_int, require_number
-from chauffeurnet.evaluation.planners import absolute_spec, make_planner
+from chauffeurnet.evaluation.planners import absolute_spec, make_planner, planner_rollout
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate, summary_markdown
 from chauffeurnet.planning.controller import ControllerConfig
@@ -22,15 +22,20 @@ from chauffeurnet.scenario_names import env_id, is_ours
 from chauffeurnet.sim.stock import check_drivable
 
 
-def rollout_config(rollout: DictConfig) -> RolloutConfig:
-    """The ``rollout`` block of conf/evaluate.yaml, its ``controller`` block included."""
-    fields = OmegaConf.to_container(rollout, resolve=True)
-    controller = fields.pop("controller", None) or {}
+def rollout_config(rollout: DictConfig, planner: str | None = None) -> RolloutConfig:
+    """The ``rollout`` block of conf/evaluate.yaml, its ``controller`` block included; a null
+    field takes RolloutConfig's default (the block holds no defaults of its own). With
+    ``planner``, the controller settings its checkpoint carries fill the fields the block does
+    not set (conf/evaluate.yaml sets none: those it has came from the command line)."""
+    given = OmegaConf.to_container(rollout, resolve=True)
+    controller = given.pop("controller", None) or {}
+    fields = {name: value for name, value in given.items() if value is not None}
     unknown = sorted(set(controller) - set(ControllerConfig.__dataclass_fields__))
     if unknown:
         raise ValueError(f"rollout.controller: unknown field(s) {unknown}; the fields are "
                          f"{', '.join(ControllerConfig.__dataclass_fields__)}")
-    return RolloutConfig(**fields, controller=ControllerConfig(**controller))
+    config = RolloutConfig(**fields, controller=ControllerConfig(**controller))
+    return config if planner is None else planner_rollout(planner, config, given=controller)
 
 
 def check_config(cfg: DictConfig, planner: str, rollout: RolloutConfig) -> None:
@@ -82,8 +87,8 @@ def report_errors(rows: list[dict[str, Any]]) -> int:
 @hydra.main(config_path="../conf", config_name="evaluate", version_base=None)
 def main(cfg: DictConfig) -> None:
     planner = absolute_spec(cfg.planner, to_absolute_path)
-    rollout = rollout_config(cfg.rollout)
-    check_config(cfg, planner, rollout)
+    check_config(cfg, planner, rollout_config(cfg.rollout))  # the planner's file loads first
+    rollout = rollout_config(cfg.rollout, planner)
     # The run's folder: out_dir, or under -m the job's folder inside it (hydra.sweep).
     out_dir = HydraConfig.get().runtime.output_dir
     result = evaluate(planner, list(cfg.scenarios), cfg.episodes, out_dir, cfg.seed_offset,

@@ -14,7 +14,8 @@ train them).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
 
 import torch
 import torch.nn.functional as F
@@ -38,6 +39,12 @@ class Targets:
     headings_rad: torch.Tensor  # [B, N] agent frame, relative to the current heading
     speeds_mps: torch.Tensor  # [B, N]
     valid: torch.Tensor  # [B, N] bool: step k has a ground truth
+
+    @classmethod
+    def from_batch(cls, batch: Mapping[str, torch.Tensor]) -> Targets:
+        """The targets of a dataset batch (chauffeurnet.data.dataset), by field name; the batch's
+        other keys (inputs, speed_now_mps...) are left out."""
+        return cls(**{f.name: batch[f.name] for f in fields(cls)})
 
 
 @dataclass

@@ -2,9 +2,11 @@
 and destination. Free of highway-env imports, so that scenario names resolve without it.
 
 Time limits count from reset, the expert's warm-up included, and are long enough for the
-expert to complete its route on every held-out seed (``experiments/expert_quality.py
---stock``); an env's own ``duration`` is often shorter than the warm-up plus the route
-(roundabout-v0: 11 s, intersection-v1: 13 s). ``rollout.env_config.duration`` overrides them.
+expert to complete its route on the held-out seeds 10000..10049 (``python -m
+chauffeurnet.evaluate planner=expert scenarios=[stock/...] episodes=50 seed_offset=10000``,
+README: the generalization suite); an env's own ``duration`` is often shorter than the
+warm-up plus the route (roundabout-v0: 11 s, intersection-v1: 13 s).
+``rollout.env_config.duration`` overrides them.
 
 Destinations: the ego arrives when its centre is within ``ARRIVAL_MARGIN_M`` of the end of its
 route. The route is the one the env plans for its ego (roundabout-v0, u-turn-v0), the exit it

@@ -25,7 +25,8 @@ train:
   seed: 0
   init_checkpoint: null  # a checkpoint to continue training from (warm start); null: from scratch
   # Not the baseline: true crops the frame from the bottom, keeping the status bar (speed) and
-  # losing the 12 farthest rows ahead, to measure what the missing speed costs (README, session 5).
+  # losing the 12 farthest rows ahead, to measure what the missing speed costs
+  # (experiments/results/carracing/).
   # DAgger keeps the crop of the clone it continues.
   keep_status_bar: false
   checkpoint: data/carracing/bc.pt

@@ -35,4 +35,4 @@ evaluate:
   episodes: 20  # seeds seed_offset .. seed_offset + episodes - 1 (0..19: the standard variations)
   seed_offset: 0
   videos: 1
-  out_dir: experiments/results/baseline_highway
+  out_dir: outputs/baseline_highway

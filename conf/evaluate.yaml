@@ -21,12 +21,14 @@ out_dir: outputs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
 shard: 0              # run every shards-th (scenario, seed) job from this one on: 0 .. shards - 1
 shards: 1
 progress: true
+# RolloutConfig (chauffeurnet/evaluation/rollout.py) holds the defaults and says what each field
+# is; a field left null here takes its default, e.g. rollout.warmup_s=6.0 sets one.
 rollout:
-  warmup_s: 8.0       # the expert drives first (the paper's max(T_pose, T_scene))
-  simulation_hz: 10   # the controller runs at this rate; the planner replans every plan_dt_s
-  plan_dt_s: 0.2
-  t_pose_s: 8.0
-  t_scene_s: 1.0
+  warmup_s: null
+  simulation_hz: null
+  plan_dt_s: null
+  t_pose_s: null
+  t_scene_s: null
   env_config: {}      # passed to every scenario's gymnasium.make config
   # Plan-tracking controller: ControllerConfig's fields (chauffeurnet/planning/controller.py),
   # its defaults where empty, e.g. +rollout.controller.lookahead_time_s=0.6

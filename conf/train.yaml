@@ -27,6 +27,9 @@ threads: 0            # torch intra-op threads; 0 = torch's default
 precision: auto       # auto | fp32 | bf16 (autocast of the forward pass; losses stay fp32);
                       # auto: bf16 where the device has it natively (AMX, AVX512-BF16, CUDA)
 progress: true
+# Settings a checkpoint of this run is evaluated under unless the evaluation's command line
+# gives the field, e.g. +evaluation.controller.lookahead_time_s=0.6 (ControllerConfig's fields).
+evaluation: {}
 experiment_name: default
 hydra:
   run:

@@ -79,3 +79,15 @@ def test_with_sample_shares_the_samples_and_changes_only_augmentation(files):
     assert bool(perturbed[3]["perturbed"]) and not bool(clean[3]["perturbed"])
     with pytest.raises(ValueError, match="stationary"):
         clean.with_sample(SampleConfig(stationary_keep_fraction=0.5))
+
+
+def test_a_batch_holds_every_loss_target_by_its_field_name(files):
+    from torch.utils.data import default_collate
+
+    from chauffeurnet.losses import Targets
+
+    ds = EpisodeDataset(files, RasterConfig.tiny(), SampleConfig(past_dropout_prob=0.0))
+    batch = default_collate([ds[0], ds[1]])
+    targets = Targets.from_batch(batch)
+    assert targets.waypoints_px is batch["waypoints_px"] and targets.valid is batch["valid"]
+    assert targets.ego_boxes.shape == (2, 10, 16, 16)

@@ -12,8 +12,7 @@ from tests.helpers import driving_episode
 def test_the_demo_model_and_its_curves_are_committed():
     assert COMMITTED_CHECKPOINT.exists()
     assert COMMITTED_CHECKPOINT.stat().st_size < 20 * 2**20  # the limit for the repo
-    missing = [path.name for path in COMMITTED_METRICS if not path.exists()]
-    assert not missing
+    assert COMMITTED_METRICS.exists()
 
 
 def test_the_demo_model_plans_ahead_at_the_speed_it_drives():

@@ -114,3 +114,18 @@ def test_controller_settings_come_from_the_command_line():
     assert controller.min_lookahead_m == ControllerConfig().min_lookahead_m
     with pytest.raises(ValueError, match="lookahead_s"):
         rollout_config(typo.rollout)
+
+
+def test_rollout_defaults_live_in_rollout_config_only():
+    from dataclasses import fields
+
+    from chauffeurnet.evaluate import rollout_config
+
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        default = compose("evaluate", overrides=["planner=expert"])
+        warm = compose("evaluate", overrides=["rollout.warmup_s=6.0"])
+    # every field can be set without '+', and the block itself holds no value to disagree with
+    assert list(default.rollout) == [f.name for f in fields(RolloutConfig)]
+    assert all(value in (None, {}) for value in default.rollout.values())
+    assert rollout_config(default.rollout) == RolloutConfig()
+    assert rollout_config(warm.rollout) == RolloutConfig(warmup_s=6.0)

@@ -43,3 +43,5 @@ def test_table_refuses_planners_on_other_seeds(tmp_path) -> None:
                                         for k in range(3)])
     with pytest.raises(SystemExit, match="not the same episodes"):
         table([("expert", expert), ("other", other)])
+    fewer = _write(tmp_path / "fewer", [("nudge", 0, "pass", "False", "9", "1")])
+    assert "(n=1)" in table([("expert", expert), ("fewer", fewer)])

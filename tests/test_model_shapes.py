@@ -122,3 +122,34 @@ def test_bf16_autocast_keeps_regressions_in_fp32() -> None:
     assert out.waypoint_logits.dtype == torch.bfloat16  # the convolutions did run in bf16
     for field in ("subpixel", "heading_rad", "speed_mps", "waypoints_px"):
         assert getattr(out, field).dtype == torch.float32, field
+
+
+def test_channel_indices_are_found_by_the_rasterizers_names(tmp_path) -> None:
+    from dataclasses import replace
+
+    from chauffeurnet.model.chauffeurnet import raster_channels
+    from chauffeurnet.training.checkpoint import load_checkpoint, save_checkpoint
+    from chauffeurnet.training.loop import check_channels, load_inference_model
+    from rasterizer.frame import RasterConfig
+    from rasterizer.rasterizer import Rasterizer
+
+    rasterizer = Rasterizer(RasterConfig.cpu())
+    channels = raster_channels(rasterizer.channel_names)
+    assert channels == {"in_channels": rasterizer.num_channels,
+                        "past_poses_channel": rasterizer.channel_index("past_poses"),
+                        "current_objects_channel": rasterizer.channel_index("objects_t-0.0"),
+                        "agent_box_channel": rasterizer.channel_index("agent_box")}
+    model = ChauffeurNet(**model_preset("tiny"))
+    assert {name: getattr(model, name) for name in channels} == channels
+    check_channels(model, RasterConfig.tiny(), "tiny")
+    # a longer scene history moves the agent box, objects and past poses
+    longer = replace(RasterConfig.tiny(), t_scene_s=1.6)
+    with pytest.raises(ValueError, match="reads raster channels"):
+        check_channels(model, longer, "longer")
+    from pathlib import Path
+
+    state = load_checkpoint(Path(__file__).resolve().parents[1] / "models" / "chauffeurnet.pt")
+    state["raster"] = {**state["raster"], "t_scene_s": 1.6}
+    save_checkpoint(tmp_path / "longer.pt", state)
+    with pytest.raises(ValueError, match=r"longer\.pt: the model reads raster channels"):
+        load_inference_model(tmp_path / "longer.pt")

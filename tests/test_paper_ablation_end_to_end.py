@@ -25,12 +25,13 @@ def test_a_toy_study_runs_every_stage_on_the_picked_checkpoint(tmp_path):
     (data / "manifest.json").write_text(json.dumps({"episodes_total": 4, "missing": []}))
     study = tmp_path / "study"
     command = [
-        sys.executable, "-m", "experiments.paper_ablation.run", "--study", str(study),
-        "--data", str(data), "--episodes", "4", "--models", "m4", "--steps", "4",
-        "--val-every", "2", "--snapshot-every", "2", "--val-batches", "1", "--batch-size", "2",
-        "--train-jobs", "1", "--data-workers", "0", "--pick-last", "2", "--pick-episodes", "1",
-        "--eval-episodes", "1", "--rest-episodes", "0", "--eval-workers", "1", "--videos", "0",
-        "--train-arg", "raster=tiny", "model=tiny", "data.val_fraction=0.25"]
+        sys.executable, "-m", "experiments.paper_ablation.run", f"study_dir={study}",
+        f"data_dir={data}", "models=[m4]", "study.episodes=4", "study.steps=4",
+        "study.val_every=2", "study.snapshot_every=2", "study.val_batches=1",
+        "study.batch_size=2", "study.train_jobs=1", "study.data_workers=0", "study.pick_last=2",
+        "study.pick_episodes=1", "study.eval_episodes=1", "study.rest_episodes=0",
+        "study.eval_workers=1", "study.videos=0",
+        'study.train_overrides=["raster=tiny","model=tiny","data.val_fraction=0.25"]']
     subprocess.run(command, cwd=REPO, check=True, capture_output=True, text=True)
 
     with (study / "pick" / "m4" / "pick.csv").open() as f:

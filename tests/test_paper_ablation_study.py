@@ -7,21 +7,21 @@ import csv
 import json
 import os
 import signal
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from omegaconf import DictConfig
 
 from chauffeurnet.atomic import write_json_atomic
-from experiments import pick_checkpoint
+from chauffeurnet.pick import INPUTS_NAME
 from experiments.paper_ablation import record, stages
 from experiments.paper_ablation.paper import MODELS, PAPER_SCENARIOS
 from experiments.paper_ablation.record import StudyRecord
-from experiments.paper_ablation.run import Given, Study, interrupt_on_sigterm, parse_args
-from experiments.paper_ablation.stages import StudyOptions
+from experiments.paper_ablation.run import Study, check_config, given_results, interrupt_on_sigterm
+from experiments.paper_ablation.stages import data_dir, study_layout
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 STEPS = 4
@@ -55,14 +55,21 @@ def manifest(data_dir: Path, episodes: int, missing: list[str] | None = None) ->
     np.savez_compressed(data_dir / "nudge_001000.npz", ego=np.zeros((2, 6)))
 
 
-def options(root: Path) -> StudyOptions:
-    return StudyOptions(root, steps=STEPS, eval_episodes=2, rest_episodes=1)
+def study_config(*overrides: str) -> DictConfig:
+    """conf/study/default.yaml under ``overrides``, as the study command composes it."""
+    with initialize_config_dir(config_dir=str(CONF / "study"), version_base=None):
+        return compose("default", overrides=list(overrides))
 
 
-def finished_study(opts: StudyOptions) -> None:
+def options(root: Path, *overrides: str) -> DictConfig:
+    return study_config(f"study_dir={root}", f"study.steps={STEPS}", "study.eval_episodes=2",
+                        "study.rest_episodes=1", *overrides)
+
+
+def finished_study(opts: DictConfig) -> None:
     """Every output of every stage but the report, as a finished study leaves them."""
-    layout = opts.layout
-    manifest(opts.data, opts.episodes)
+    layout = study_layout(opts)
+    manifest(data_dir(opts), opts.study.episodes)
     for model in MODELS:
         fake_run(layout.run_dir(model), STEPS)
         best = layout.run_dir(model) / "best.pt"
@@ -115,85 +122,93 @@ def test_an_evaluation_is_done_when_its_summary_has_every_scenario_at_full_count
 def test_a_finished_study_runs_nothing_again(tmp_path):
     opts = options(tmp_path)
     finished_study(opts)
-    Study(opts, Given(), run_command=never, open_loop=never).run(WORK, ["test"])
-    attempts = json.loads(opts.layout.record.read_text())["stages"]
+    Study(opts, run_command=never, open_loop=never).run(WORK, ["test"])
+    attempts = json.loads(study_layout(opts).record.read_text())["stages"]
     assert all([a["status"] for a in attempts[name]] == ["skipped"] for name in WORK)
 
 
 def test_a_resumed_study_trains_only_the_unfinished_models_in_one_sweep(tmp_path):
     opts = options(tmp_path)
     finished_study(opts)
-    fake_run(opts.layout.run_dir("m3"), STEPS - 2)  # interrupted
+    fake_run(study_layout(opts).run_dir("m2"), STEPS - 2)  # interrupted
     for name in ("last.pt", "best.pt"):
-        (opts.layout.run_dir("m4") / name).unlink()  # never started
+        (study_layout(opts).run_dir("m3") / name).unlink()  # never started
     calls = []
 
     def train(command, env):
         calls.append((command, env))
-        for model in ("m3", "m4"):
-            fake_run(opts.layout.run_dir(model), STEPS)
+        for model in ("m2", "m3"):
+            fake_run(study_layout(opts).run_dir(model), STEPS)
 
-    Study(opts, Given(), run_command=train, open_loop=never).run(("train",), ["test"])
+    Study(opts, run_command=train, open_loop=never).run(("train",), ["test"])
     [(command, env)] = calls
     assert command[command.index("-m") + 1:][:2] == ["chauffeurnet.train", "-m"]
-    assert "experiment=m3,m4" in command and "resume=true" in command
+    assert "experiment=m2,m3" in command and "resume=true" in command
     assert env == {"OMP_WAIT_POLICY": "PASSIVE"}
-    [attempt] = json.loads(opts.layout.record.read_text())["stages"]["train"]
-    assert attempt["status"] == "ran" and "experiment=m3,m4" in attempt["commands"][0]
+    [attempt] = json.loads(study_layout(opts).record.read_text())["stages"]["train"]
+    assert attempt["status"] == "ran" and "experiment=m2,m3" in attempt["commands"][0]
     assert attempt["commands"][0].startswith("OMP_WAIT_POLICY=PASSIVE ")
+
+
+def test_a_model_with_its_own_training_overrides_trains_in_a_sweep_of_its_own(tmp_path):
+    """A sweep gives every job the same overrides: M4's look-ahead needs one of its own."""
+    cfg = options(tmp_path)
+    [others, m4] = stages.train_commands(cfg, ["m0", "m4", "m3"])
+    assert "experiment=m0,m3" in others and "experiment=m4" in m4
+    assert m4[-1] == "+evaluation.controller.lookahead_time_s=0.6"
+    assert others[:4] + others[5:] == m4[:4] + m4[5:-1]  # the same otherwise
 
 
 def test_a_sweep_that_leaves_a_model_short_fails_and_says_so(tmp_path):
     opts = options(tmp_path)
     finished_study(opts)
-    fake_run(opts.layout.run_dir("m1"), 1)
-    study = Study(opts, Given(), run_command=lambda command, env: None, open_loop=never)
+    fake_run(study_layout(opts).run_dir("m1"), 1)
+    study = Study(opts, run_command=lambda command, env: None, open_loop=never)
     with pytest.raises(RuntimeError, match=f"m1 did not reach step {STEPS}"):
         study.run(("train",), ["test"])
-    [attempt] = json.loads(opts.layout.record.read_text())["stages"]["train"]
+    [attempt] = json.loads(study_layout(opts).record.read_text())["stages"]["train"]
     assert attempt["status"] == "failed" and "m1 did not reach" in attempt["note"]
     assert "experiment=m1" in attempt["commands"][0]  # what failed is on record
 
 
 def test_given_runs_are_used_as_they_are_and_missing_parts_are_computed(tmp_path):
-    opts = options(tmp_path / "study")
-    finished_study(opts)
     given = tmp_path / "by_hand"
+    opts = options(tmp_path / "study", f"+given.runs.m2={given}")
+    finished_study(opts)
     fake_run(given, 1)  # shorter than the study's steps: still never trained further
-    opts.layout.open_loop("m2").unlink()
+    study_layout(opts).open_loop("m2").unlink()
     measured = []
 
     def open_loop(checkpoint, data_dir):
         measured.append((checkpoint, data_dir))
         return {"clean": {"x": 1.0}, "perturbed": {"x": 2.0}}
 
-    Study(opts, Given(runs={"m2": given}), run_command=never, open_loop=open_loop).run(
-        ("train", "open_loop"), ["test"])
-    assert measured == [(given / "best.pt", opts.data)]
-    assert json.loads(opts.layout.open_loop("m2").read_text())["perturbed"] == {"x": 2.0}
-    attempts = json.loads(opts.layout.record.read_text())["stages"]
+    Study(opts, run_command=never, open_loop=open_loop).run(("train", "open_loop"), ["test"])
+    assert measured == [(given / "best.pt", data_dir(opts))]
+    assert json.loads(study_layout(opts).open_loop("m2").read_text())["perturbed"] == {"x": 2.0}
+    attempts = json.loads(study_layout(opts).record.read_text())["stages"]
     assert attempts["train"][0]["status"] == "skipped"
     assert "chauffeurnet.training.open_loop" in attempts["open_loop"][0]["commands"][0]
 
 
 def test_closed_loop_runs_only_the_missing_evaluations(tmp_path):
-    opts = options(tmp_path)
+    opts = options(tmp_path, f"+given.closed_loop.m1=[{tmp_path / 'elsewhere'}]")
     finished_study(opts)
-    (opts.layout.closed_loop("m0", "rest") / "summary.csv").unlink()
+    layout = study_layout(opts)
+    (layout.closed_loop("m0", "rest") / "summary.csv").unlink()
     calls = []
-    Study(opts, Given(closed_loop={"m1": [tmp_path / "elsewhere"]}),
-          run_command=lambda command, env: calls.append(command), open_loop=never
+    Study(opts, run_command=lambda command, env: calls.append(command), open_loop=never
           ).run(("closed_loop",), ["test"])
     [command] = calls
-    assert f"planner={opts.layout.run_dir('m0') / 'best.pt'}" in command
+    assert f"planner={layout.run_dir('m0') / 'best.pt'}" in command
     assert f"scenarios=[{','.join(stages.REST_SCENARIOS)}]" in command
-    assert "episodes=1" in command and f"out_dir={opts.layout.closed_loop('m0', 'rest')}" in command
+    assert "episodes=1" in command and f"out_dir={layout.closed_loop('m0', 'rest')}" in command
 
 
 def test_results_of_a_rewritten_checkpoint_or_under_other_options_are_made_again(tmp_path):
-    opts = replace(options(tmp_path), models=("m4",))
+    opts = options(tmp_path, "models=[m4]")
     finished_study(opts)  # made before results recorded their source: they stand
-    best = opts.layout.run_dir("m4") / "best.pt"
+    best = study_layout(opts).run_dir("m4") / "best.pt"
     evaluated, measured = [], []
 
     def run(command, env):
@@ -203,48 +218,60 @@ def test_results_of_a_rewritten_checkpoint_or_under_other_options_are_made_again
                                else (stages.REST_SCENARIOS, 1))
         fake_evaluation(out_dir, scenarios, episodes, str(best))
 
-    def study(opts: StudyOptions) -> None:
+    def study(opts: DictConfig) -> None:
         evaluated.clear()
         measured.clear()
-        Study(opts, Given(), run_command=run,
+        Study(opts, run_command=run,
               open_loop=lambda c, d: measured.append(c) or {"clean": {}, "perturbed": {}}
               ).run(("open_loop", "closed_loop"), ["t"])
 
     study(opts)
     assert evaluated == [] and measured == []
-    opts.layout.open_loop("m4").unlink()
+    study_layout(opts).open_loop("m4").unlink()
     for part in ("paper", "rest"):
-        (opts.layout.closed_loop("m4", part) / "summary.csv").unlink()
+        (study_layout(opts).closed_loop("m4", part) / "summary.csv").unlink()
     study(opts)  # made again, now with their sources
     assert [part for part, _ in evaluated] == ["paper", "rest"] and measured == [best]
     study(opts)
     assert evaluated == [] and measured == []
-    slower = replace(opts, lookahead_s=(("m4", 0.8),))
+    slower = options(tmp_path, "models=[m4]", '+study.model_eval_overrides.m4='
+                     '["++rollout.controller.lookahead_time_s=0.8"]')
     study(slower)  # other evaluation options: evaluated again, not measured
     assert len(evaluated) == 2 and measured == []
     assert all("++rollout.controller.lookahead_time_s=0.8" in c for _, c in evaluated)
-    fake_run(opts.layout.run_dir("m4"), STEPS + 2)  # trained further: best.pt rewritten
+    fake_run(study_layout(opts).run_dir("m4"), STEPS + 2)  # trained further: best.pt rewritten
     study(slower)
     assert len(evaluated) == 2 and measured == [best]
-    assert json.loads(opts.layout.open_loop("m4").read_text())["checkpoint_step"] == STEPS + 2
+    measured_m4 = json.loads(study_layout(opts).open_loop("m4").read_text())
+    assert measured_m4["checkpoint_step"] == STEPS + 2
 
 
 def test_a_stage_that_needs_a_checkpoint_names_the_way_to_get_one(tmp_path):
     opts = options(tmp_path)
-    with pytest.raises(FileNotFoundError, match=r"m0: no checkpoint .*--runs m0=PATH"):
-        Study(opts, Given(), run_command=never, open_loop=never).run(("open_loop",), ["t"])
+    with pytest.raises(FileNotFoundError, match=r"m0: no checkpoint .*\+given.runs.m0=PATH"):
+        Study(opts, run_command=never, open_loop=never).run(("open_loop",), ["t"])
 
 
 def test_the_commands_compose_with_the_project_configs(tmp_path):
-    opts = StudyOptions(tmp_path, train_jobs=2, train_args=("batch_size=8",),
-                        eval_args=("+rollout.controller.min_lookahead_m=2.0",
-                                   "m4:+rollout.controller.min_speed_mps=1.0"))
-    train = stages.train_command(opts, ["m0", "m3"])
-    overrides = train[train.index("-m", 3) + 1:]
-    overrides[0] = "experiment=m3"  # one job of the sweep
+    rollout = ['study.eval_overrides=["+rollout.controller.min_lookahead_m=2.0"]',
+               '+study.model_eval_overrides.m4=["+rollout.controller.min_speed_mps=1.0"]']
+    opts = study_config(f"study_dir={tmp_path}", "study.train_jobs=2",
+                        'study.train_overrides=["batch_size=8"]', *rollout)
+    # the pick runs under the same rollout settings; other overrides are not its business
+    with_threads = study_config(f"study_dir={tmp_path}", *rollout[:1],
+                                '+study.model_eval_overrides.m4='
+                                '["+rollout.controller.min_speed_mps=1.0","threads=2"]')
+    threads_only = study_config(f"study_dir={tmp_path}", 'study.eval_overrides=["threads=2"]')
+    [train] = stages.train_commands(opts, ["m0", "m3"])
+    [m4_train] = stages.train_commands(opts, ["m4"])
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
-        cfg = compose("train", overrides=overrides, return_hydra_config=True)
-        assert cfg.out_dir == str(tmp_path / "runs" / "m3") and cfg.resume is True
+        for command, lookahead in ((train, None), (m4_train, 0.6)):
+            overrides = command[command.index("-m", 3) + 1:]
+            overrides[0] = f"experiment={overrides[0].split('=')[1].split(',')[-1]}"  # one job
+            cfg = compose("train", overrides=overrides, return_hydra_config=True)
+            # M4's look-ahead goes into its checkpoints, which its pick and evaluations use
+            assert cfg.evaluation.get("controller", {}).get("lookahead_time_s") == lookahead
+        assert cfg.out_dir == str(tmp_path / "runs" / "m4") and cfg.resume is True
         assert cfg.data.dir == str(tmp_path / "data") and cfg.precision == "auto"
         assert cfg.batch_size == 8 and cfg.hydra.launcher.n_jobs == 2
         assert cfg.data.perturbed_imitation_weight == 1.0 and cfg.ema_decay == 0.998
@@ -253,24 +280,23 @@ def test_the_commands_compose_with_the_project_configs(tmp_path):
         cfg = compose("evaluate", overrides=evaluate[3:])
         assert list(cfg.scenarios) == list(PAPER_SCENARIOS) and cfg.compare_to_expert is False
         assert not cfg.rollout.get("controller")  # a reference runs as it is
-        for model, lookahead, min_speed in (("m4", 0.6, 1.0), ("m0", None, None)):
+        for model, min_speed in (("m4", 1.0), ("m0", None)):
             evaluate = stages.evaluate_command(opts, f"runs/{model}/best.pt", PAPER_SCENARIOS,
                                                20, tmp_path / "e", model=model)
             cfg = compose("evaluate", overrides=evaluate[3:])
             assert cfg.rollout.controller.min_lookahead_m == 2.0 and cfg.compare_to_expert
-            assert cfg.rollout.controller.get("lookahead_time_s") == lookahead  # M4's only
-            assert cfg.rollout.controller.get("min_speed_mps") == min_speed  # the prefixed one
-        # the pick runs under the same rollout settings; other overrides are not its business
-        opts = replace(opts, eval_args=(*opts.eval_args, "m4:threads=2"))
-        pick = stages.pick_command(opts, "m4", [tmp_path / "a.pt"])
+            assert cfg.rollout.controller.get("lookahead_time_s") is None  # the checkpoint's
+            assert cfg.rollout.controller.get("min_speed_mps") == min_speed  # M4's own one
+        pick = stages.pick_command(with_threads, "m4", [tmp_path / "a.pt"])
         assert pick[pick.index("--rollout-override") + 1:] == [
             "+rollout.controller.min_lookahead_m=2.0", "+rollout.controller.min_speed_mps=1.0"]
-        assert "--rollout-override" not in stages.pick_command(
-            replace(opts, eval_args=("threads=2",)), "m0", [tmp_path / "a.pt"])
+        assert "--rollout-override" not in stages.pick_command(threads_only, "m0",
+                                                                [tmp_path / "a.pt"])
         cfg = compose("collect", overrides=stages.collect_command(opts)[3:],
                       return_hydra_config=True)
         assert cfg.episodes == 448 and cfg.out_dir == str(tmp_path / "data")
-        assert dict(cfg.mix) == stages.STUDY_MIX
+        assert dict(cfg.mix) == dict(opts.study.mix)
+        assert cfg.mix.nudge == 8 and cfg.mix.recovery == 4  # the study's 4x of each
 
 
 def test_study_json_is_replaced_atomically(tmp_path, monkeypatch):
@@ -324,21 +350,24 @@ def test_record_of_two_invocations_at_once_keeps_both(tmp_path):
     assert evaluating.data == data  # the last to write holds the whole file
 
 
-def test_parse_args_given_results(tmp_path):
-    opts, given, names = parse_args([
-        "--study", str(tmp_path), "--stages", "report", "--runs", "m0=a", "m2=b/best.pt",
-        "--closed-loop", "m2=x", "m2=y", "--steps", "10"])
-    assert names == ("report",) and opts.steps == 10 and opts.root == tmp_path
+def test_the_config_names_given_results_and_refuses_unknown_names(tmp_path):
+    opts = study_config(f"study_dir={tmp_path}", "stages=[report]", "+given.runs.m0=a",
+                        "+given.runs.m2=b/best.pt", "+given.closed_loop.m2=[x,y]",
+                        "study.steps=10")
+    check_config(opts)
+    given = given_results(opts.given)
+    assert list(opts.stages) == ["report"] and opts.study.steps == 10
+    assert study_layout(opts).root == tmp_path
     assert given.runs == {"m0": Path("a").resolve(), "m2": Path("b/best.pt").resolve()}
     assert given.closed_loop == {"m2": [Path("x").resolve(), Path("y").resolve()]}
-    with pytest.raises(SystemExit):
-        parse_args(["--study", str(tmp_path), "--runs", "m9=a"])
-    with pytest.raises(SystemExit):
-        parse_args(["--study", str(tmp_path), "--stages", "train,evaluate"])
-    opts, _, _ = parse_args(["--study", str(tmp_path), "--eval-arg", "m4:a=1", "b=x:y"])
-    assert opts.eval_args == ("m4:a=1", "b=x:y")
-    with pytest.raises(SystemExit):  # a model prefix the study does not know
-        parse_args(["--study", str(tmp_path), "--eval-arg", "m9:a=1"])
+    for wrong in ("+given.runs.m9=a", "stages=[train,evaluate]",
+                  '+study.model_eval_overrides.m9=["a=1"]'):
+        with pytest.raises(ValueError, match="unknown"):
+            check_config(study_config(f"study_dir={tmp_path}", wrong))
+    opts = study_config(f"study_dir={tmp_path}", 'study.eval_overrides=["b=x:y"]',
+                        '+study.model_eval_overrides.m4=["a=1"]')
+    assert stages.model_args(opts, "m4") == ["b=x:y", "a=1"]
+    assert stages.model_args(opts, "m0") == ["b=x:y"] and stages.model_args(opts, None) == []
 
 
 def fake_snapshots(run_dir: Path, steps: list[int]) -> list[Path]:
@@ -350,7 +379,7 @@ def fake_snapshots(run_dir: Path, steps: list[int]) -> list[Path]:
 
 
 def fake_pick(pick_dir: Path, candidates: list[Path], picked: Path) -> None:
-    """pick.csv as experiments/pick_checkpoint.py writes it."""
+    """pick.csv as chauffeurnet.pick writes it."""
     pick_dir.mkdir(parents=True, exist_ok=True)
     with (pick_dir / "pick.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, ["checkpoint", "step", "nudge", "recovery", "picked"])
@@ -363,16 +392,16 @@ def test_the_pick_compares_the_last_snapshots_and_later_stages_use_its_choice(tm
     opts = options(tmp_path)
     finished_study(opts)  # best.pt measured and evaluated: M4's must run again on its pick
     # numeric order, not the file names': step 10,500 is the last but one
-    snapshots = fake_snapshots(opts.layout.run_dir("m4"), [3000, 10500, 12000, 9000, 1500])
-    assert stages.pick_candidates(opts.layout.run_dir("m4"), 3) == [
+    snapshots = fake_snapshots(study_layout(opts).run_dir("m4"), [3000, 10500, 12000, 9000, 1500])
+    assert stages.pick_candidates(study_layout(opts).run_dir("m4"), 3) == [
         snapshots[3], snapshots[1], snapshots[2]]
     calls = []
 
     def run(command, env):
         calls.append(command)
-        if "pick_checkpoint.py" in command[1]:
-            candidates = [Path(c) for c in command[2:command.index("--scenarios")]]
-            fake_pick(opts.layout.pick("m4"), candidates, picked=candidates[1])
+        if command[1:3] == ["-m", "chauffeurnet.pick"]:
+            candidates = [Path(c) for c in command[3:command.index("--scenarios")]]
+            fake_pick(study_layout(opts).pick("m4"), candidates, picked=candidates[1])
 
     measured = []
 
@@ -380,23 +409,25 @@ def test_the_pick_compares_the_last_snapshots_and_later_stages_use_its_choice(tm
         measured.append(checkpoint)
         return {"clean": {}, "perturbed": {}}
 
-    Study(opts, Given(), run_command=run, open_loop=open_loop).run(
+    Study(opts, run_command=run, open_loop=open_loop).run(
         ("pick", "open_loop", "closed_loop"), ["t"])
     pick, *evaluations = calls
-    assert pick[2:5] == [str(p) for p in (snapshots[3], snapshots[1], snapshots[2])]
-    assert "--lookahead-s=0.6" in pick  # M4's own look-ahead; the seeds clear of 0..19
+    assert pick[3:6] == [str(p) for p in (snapshots[3], snapshots[1], snapshots[2])]
+    # no look-ahead argument: each candidate carries M4's; the seeds clear of 0..19
+    assert not [a for a in pick if a.startswith("--lookahead")]
     assert "--redo-stale" in pick  # evaluations under other options are made again
     assert pick[pick.index("--seed-offset") + 1] == "100"
     assert measured == [snapshots[1]]  # only M4, now of its pick
-    assert json.loads(opts.layout.open_loop("m4").read_text())["checkpoint"] == str(snapshots[1])
+    measured_m4 = json.loads(study_layout(opts).open_loop("m4").read_text())
+    assert measured_m4["checkpoint"] == str(snapshots[1])
     # only M4 again, both parts, playing its pick; M0..M3 (no snapshots) keep best.pt's
     assert [c for c in evaluations if f"planner={snapshots[1]}" in c] == evaluations
     assert len(evaluations) == 2
-    assert stages.pick_done(opts.layout.pick("m4"), stages.pick_candidates(
-        opts.layout.run_dir("m4"), 3))
-    fake_snapshots(opts.layout.run_dir("m4"), [13500])  # trained further: pick again
-    assert not stages.pick_done(opts.layout.pick("m4"), stages.pick_candidates(
-        opts.layout.run_dir("m4"), 3))
+    assert stages.pick_done(study_layout(opts).pick("m4"), stages.pick_candidates(
+        study_layout(opts).run_dir("m4"), 3))
+    fake_snapshots(study_layout(opts).run_dir("m4"), [13500])  # trained further: pick again
+    assert not stages.pick_done(study_layout(opts).pick("m4"), stages.pick_candidates(
+        study_layout(opts).run_dir("m4"), 3))
 
 
 @pytest.mark.parametrize("stage", ["pick", "open_loop", "closed_loop"])
@@ -404,49 +435,50 @@ def test_a_run_still_training_is_neither_picked_nor_measured(tmp_path, stage):
     """Another invocation trains M4 while this one works on the finished models."""
     opts = options(tmp_path)
     finished_study(opts)
-    for path in (opts.layout.open_loop("m4"), opts.layout.closed_loop("m4", "paper") /
+    for path in (study_layout(opts).open_loop("m4"), study_layout(opts).closed_loop("m4", "paper") /
                  "summary.csv"):
         path.unlink()  # M4's results are still to come
-    fake_run(opts.layout.run_dir("m4"), STEPS - 1)
-    fake_snapshots(opts.layout.run_dir("m4"), [1, 2])
+    fake_run(study_layout(opts).run_dir("m4"), STEPS - 1)
+    fake_snapshots(study_layout(opts).run_dir("m4"), [1, 2])
     with pytest.raises(RuntimeError, match=f"m4: .*last.pt is at step {STEPS - 1} of {STEPS}"):
-        Study(opts, Given(), run_command=never, open_loop=never).run((stage,), ["t"])
+        Study(opts, run_command=never, open_loop=never).run((stage,), ["t"])
 
 
-@pytest.mark.parametrize("change", ["trained further", "--pick-last 0", "another look-ahead",
-                                    "a rollout --eval-arg"])
+@pytest.mark.parametrize("change", ["trained further", "study.pick_last=0", "another look-ahead",
+                                    "a rollout evaluation override"])
 def test_an_out_of_date_pick_is_not_used(tmp_path, change):
     opts = options(tmp_path)
     finished_study(opts)
-    run_dir = opts.layout.run_dir("m4")
+    run_dir = study_layout(opts).run_dir("m4")
     candidates = fake_snapshots(run_dir, [1, 2, 3])
-    fake_pick(opts.layout.pick("m4"), candidates, picked=candidates[0])
+    fake_pick(study_layout(opts).pick("m4"), candidates, picked=candidates[0])
     # as the pick records its inputs
-    write_json_atomic(opts.layout.pick("m4") / pick_checkpoint.INPUTS_NAME,
+    write_json_atomic(study_layout(opts).pick("m4") / INPUTS_NAME,
                       stages.pick_inputs(opts, "m4", candidates))
-    assert Study(opts, Given()).sources["m4"].checkpoint == candidates[0]
+    assert Study(opts).sources["m4"].checkpoint == candidates[0]
     # a change to an override that is not a rollout setting keeps the pick
-    assert Study(replace(opts, eval_args=("m4:threads=2",)), Given()
+    assert Study(options(tmp_path, '+study.model_eval_overrides.m4=["threads=2"]')
                  ).sources["m4"].checkpoint == candidates[0]
     if change == "trained further":
         fake_snapshots(run_dir, [4])
-    elif change == "--pick-last 0":
-        opts = replace(opts, pick_last=0)
+    elif change == "study.pick_last=0":
+        opts = options(tmp_path, "study.pick_last=0")
     elif change == "another look-ahead":
-        opts = replace(opts, lookahead_s=(("m4", 0.8),))
+        opts = options(tmp_path, '+study.model_eval_overrides.m4='
+                                 '["++rollout.controller.lookahead_time_s=0.8"]')
     else:
-        opts = replace(opts, eval_args=("m4:+rollout.controller.min_lookahead_m=2.0",))
-    assert Study(opts, Given()).sources["m4"].checkpoint == run_dir / "best.pt"
+        opts = options(tmp_path, '+study.model_eval_overrides.m4='
+                                 '["+rollout.controller.min_lookahead_m=2.0"]')
+    assert Study(opts).sources["m4"].checkpoint == run_dir / "best.pt"
 
 
 def test_a_given_run_is_not_picked_from(tmp_path):
-    opts = options(tmp_path / "study")
+    opts = options(tmp_path / "study", f"+given.runs.m2={tmp_path / 'by_hand'}")
     finished_study(opts)
     fake_snapshots(tmp_path / "by_hand", [1000, 2000])
-    own = fake_snapshots(opts.layout.run_dir("m2"), [1000, 2000])
-    fake_pick(opts.layout.pick("m2"), own, picked=own[0])  # of the study's own run, earlier
-    study = Study(opts, Given(runs={"m2": tmp_path / "by_hand"}), run_command=never,
-                  open_loop=never)
+    own = fake_snapshots(study_layout(opts).run_dir("m2"), [1000, 2000])
+    fake_pick(study_layout(opts).pick("m2"), own, picked=own[0])  # of the study's own run, earlier
+    study = Study(opts, run_command=never, open_loop=never)
     study.run(("pick",), ["t"])
     assert study.sources["m2"].checkpoint == tmp_path / "by_hand" / "best.pt"
 
@@ -454,7 +486,7 @@ def test_a_given_run_is_not_picked_from(tmp_path):
 def test_a_terminated_stage_is_recorded_as_interrupted(tmp_path):
     opts = options(tmp_path)
     finished_study(opts)
-    fake_run(opts.layout.run_dir("m1"), 1)  # left to train
+    fake_run(study_layout(opts).run_dir("m1"), 1)  # left to train
 
     def killed(command, env):
         os.kill(os.getpid(), signal.SIGTERM)  # as `kill PID` or a scheduler would
@@ -463,8 +495,8 @@ def test_a_terminated_stage_is_recorded_as_interrupted(tmp_path):
     try:
         interrupt_on_sigterm()
         with pytest.raises(KeyboardInterrupt):
-            Study(opts, Given(), run_command=killed, open_loop=never).run(("train",), ["t"])
+            Study(opts, run_command=killed, open_loop=never).run(("train",), ["t"])
     finally:
         signal.signal(signal.SIGTERM, previous)
-    [attempt] = json.loads(opts.layout.record.read_text())["stages"]["train"]
+    [attempt] = json.loads(study_layout(opts).record.read_text())["stages"]["train"]
     assert attempt["status"] == "interrupted" and "experiment=m1" in attempt["commands"][0]

@@ -1,10 +1,11 @@
-"""experiments/plan_log.py: one row per logged replan, in time order, with the plan's figures."""
+"""experiments/diagnostics/plan_log.py: one row per logged replan, in time order, with the
+plan's figures."""
 
 from __future__ import annotations
 
 from itertools import pairwise
 
-from experiments.plan_log import HEADER, plan_log
+from experiments.diagnostics.plan_log import HEADER, plan_log
 
 
 def test_plan_log_rows_follow_the_replans_of_a_constant_velocity_drive():

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from chauffeurnet.training.plots import plot_training_curves, read_stages
+from chauffeurnet.training.plots import join_stages, plot_training_curves, read_stages
 
 
 def write_metrics(path: Path, steps: list[int]) -> Path:
@@ -29,6 +29,16 @@ def test_later_stages_continue_the_step_count(tmp_path: Path) -> None:
     png = plot_training_curves([first, second], tmp_path / "curves.png", "two stages")
     assert png.stat().st_size > 0
     assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_joined_stages_read_as_the_stages_do(tmp_path: Path) -> None:
+    stages = [write_metrics(tmp_path / "a.csv", [20, 40, 100]),
+              write_metrics(tmp_path / "b.csv", [20, 60]), write_metrics(tmp_path / "c.csv", [20])]
+    joined = join_stages(stages, tmp_path / "joined.csv")
+    rows, starts = read_stages([joined])
+    assert [int(r["step"]) for r in rows] == [20, 40, 100, 120, 160, 180]
+    assert [r["stage"] for r in rows] == ["1", "1", "1", "2", "2", "3"]
+    assert starts == read_stages(stages)[1] == [100, 160]
 
 
 def test_an_empty_stage_is_named(tmp_path: Path) -> None:

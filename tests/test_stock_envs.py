@@ -12,6 +12,7 @@ from chauffeurnet.evaluation.geometry import truncate_polyline
 from chauffeurnet.evaluation.metrics import route_completion
 from chauffeurnet.evaluation.outcomes import outcome
 from chauffeurnet.evaluation.rollout import run_rollout
+from chauffeurnet.planning.driver import Command
 from chauffeurnet.scenario_names import env_id
 from chauffeurnet.sim.blame import ego_caused_collision
 from chauffeurnet.sim.stock import check_drivable, make_stock_env
@@ -111,8 +112,8 @@ def test_a_collision_in_closed_loop_carries_its_blame_into_the_metrics() -> None
         def reset(self, scenario, seed):
             pass
 
-        def act(self, scene):
-            return 0.0, 3.0
+        def plan(self, scene):
+            return Command(steering_left_rad=0.0, acceleration_mps2=3.0)
 
     from chauffeurnet.evaluation.metrics import episode_metrics
 

@@ -1,4 +1,5 @@
-"""experiments/waypoint_bias.py: the signed errors per bend, the offset line, and a measured run."""
+"""experiments/diagnostics/waypoint_bias.py: the signed errors per bend, the offset line, and a
+measured run."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from chauffeurnet.training.loop import run_training
-from experiments.waypoint_bias import mean_by_bend, measure, offset_calibration
+from experiments.diagnostics.waypoint_bias import mean_by_bend, measure, offset_calibration
 from tests.helpers import driving_episode
 from tests.test_train import CONF
 

@@ -1,7 +1,8 @@
 """The trained clone as a closed-loop policy: Scene -> picture -> class -> held command.
 
-The evaluation rollout calls ``act`` every 0.2 s frame and holds the command for the frame's
-simulation ticks (no Plan, no controller): the clone drives the car directly, as in CarRacing.
+The evaluation rollout calls ``plan`` every 0.2 s frame and holds the Command it returns for the
+frame's simulation ticks (no Plan, no controller): the clone drives the car directly, as in
+CarRacing.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from chauffeurnet.baselines.highway_frames import make_rasterizer, network_input
 from chauffeurnet.baselines.highway_labels import LabelConfig, class_command
 from chauffeurnet.baselines.network import BCNet
 from chauffeurnet.baselines.trainer import load_checkpoint
+from chauffeurnet.planning.driver import Command
 from rasterizer.scene import Scene
 
 
@@ -41,6 +43,6 @@ class BCPolicy:
         x = torch.from_numpy(network_input(scene_frame(self.rasterizer, scene)[None]))
         return int(self.model(x).argmax(1))  # arg-max of the softmax is that of the logits
 
-    def act(self, scene: Scene) -> tuple[float, float]:
-        """(steering_left_rad, acceleration_mps2) to hold until the next frame."""
-        return class_command(self.classify(scene), self.labels)
+    def plan(self, scene: Scene) -> Command:
+        """The command to hold until the next frame (a Driver's decision)."""
+        return Command(*class_command(self.classify(scene), self.labels))

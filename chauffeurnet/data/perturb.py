@@ -17,8 +17,8 @@ Our choices where the paper is silent (each a field of ``PerturbationConfig``):
   offset returned too slowly for the car, replanned every 0.2 s, to get back to the lane
   centre. Measured on M4 continued 2,000 steps from the same checkpoint with and without it:
   recovery 45 % against 30 % of seeds 0..19, 10 against 6 of the tuning seeds 100..119
-  (`experiments/results/recovery_rejoin/`; the average plan profile changed little, so the
-  gain is measured but its mechanism is not shown).
+  (the average plan profile changed little, so the gain is measured but its mechanism is not
+  shown).
 - The jitter is drawn in the agent frame (longitudinal and lateral, +-0.5 m) and heading
   (+-pi/3), uniformly, as in the paper.
 - A fit is rejected when its curvature anywhere exceeds ``max_curvature_per_m`` (default 0.2 /m,

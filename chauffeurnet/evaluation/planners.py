@@ -3,15 +3,15 @@ ChauffeurNet checkpoint path, or ``bc:PATH`` for the behavioural-cloning baselin
 
 from __future__ import annotations
 
+from collections.abc import Collection
+from dataclasses import fields, replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from chauffeurnet.config_checks import ConfigError
+from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.planning.constant_velocity import ConstantVelocityPlanner
-from chauffeurnet.planning.plan import Planner
-
-if TYPE_CHECKING:
-    from chauffeurnet.baselines.highway_policy import BCPolicy
+from chauffeurnet.planning.controller import ControllerConfig
+from chauffeurnet.planning.driver import Driver, Expert
 
 EXPERT = "expert"
 BC_PREFIX = "bc:"
@@ -32,15 +32,15 @@ def absolute_spec(spec: str, to_absolute) -> str:
     return str(to_absolute(spec))
 
 
-def make_planner(spec: str, device: str = "cpu") -> Planner | BCPolicy | None:
-    """The planner of ``spec``; None for the expert, which drives itself (no controller). A
-    clone (``bc:``) has ``act(scene)`` instead of ``plan``: it commands the car directly.
+def make_planner(spec: str, device: str = "cpu") -> Driver:
+    """The Driver of ``spec`` (chauffeurnet.planning.driver): the Expert, a planner, or a clone
+    (``bc:``), whose decisions are Commands: it commands the car directly.
 
     A missing file raises FileNotFoundError; a file that does not load as a checkpoint of the
     kind the spec names (a README, a clone's checkpoint given without ``bc:``) ConfigError, both
     naming ``planner=`` and the spec."""
     if spec == EXPERT:
-        return None
+        return Expert()
     if spec == "constant-velocity":
         return ConstantVelocityPlanner()
     bc_path = bc_checkpoint(spec)
@@ -61,3 +61,23 @@ def make_planner(spec: str, device: str = "cpu") -> Planner | BCPolicy | None:
     except Exception as e:  # unreadable, other fields, other weights: not a planner of this kind
         raise ConfigError(f"planner={spec!r} does not load as a {kind} checkpoint "
                           f"({type(e).__name__}: {e})") from e
+
+
+def planner_rollout(spec: str, rollout: RolloutConfig | None = None,
+                    given: Collection[str] = ()) -> RolloutConfig:
+    """``rollout`` with the controller settings that the ChauffeurNet checkpoint of ``spec``
+    carries (``chauffeurnet.training.checkpoint.evaluation_settings``), except the fields in
+    ``given``: those the command line set, which win. Other planners keep ``rollout``."""
+    rollout = rollout or RolloutConfig()
+    if spec in (EXPERT, "constant-velocity") or spec.startswith(BC_PREFIX):
+        return rollout
+    from chauffeurnet.training.checkpoint import evaluation_settings, load_checkpoint
+
+    carried = evaluation_settings(load_checkpoint(spec)).get("controller") or {}
+    known = {f.name for f in fields(ControllerConfig)}
+    unknown = sorted(set(carried) - known)
+    if unknown:
+        raise ConfigError(f"planner={spec!r} carries unknown controller setting(s) {unknown}; "
+                          f"the fields are {', '.join(sorted(known))}")
+    taken = {k: v for k, v in carried.items() if k not in given}
+    return replace(rollout, controller=replace(rollout.controller, **taken)) if taken else rollout

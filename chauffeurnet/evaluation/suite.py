@@ -24,6 +24,7 @@ from chauffeurnet.evaluation.rollout import Rollout, RolloutConfig, run_rollout
 from chauffeurnet.evaluation.statistics import wilson_interval
 from chauffeurnet.evaluation.video import raster_panel, side_by_side, write_gif
 from chauffeurnet.parallel import map_unordered
+from chauffeurnet.planning.driver import Expert
 from chauffeurnet.scenario_names import env_id, file_stem
 
 ROW_KEYS = ("scenario", "seed", "outcome")
@@ -70,8 +71,7 @@ def run_job(job: SuiteJob) -> dict[str, Any]:
     row: dict[str, Any] = {"scenario": job.scenario, "seed": job.seed, "planner": job.planner}
     try:
         planner = _planner(job.planner, job.device, job.threads)
-        if planner is not None:
-            planner.reset(job.scenario, job.seed)
+        planner.reset(job.scenario, job.seed)
         rollout = run_rollout(job.scenario, job.seed, planner, job.rollout,
                               render=job.video_path is not None)
         expert_progress = None
@@ -80,7 +80,7 @@ def run_job(job: SuiteJob) -> dict[str, Any]:
         elif job.expert_progress_m is not None:
             expert_progress = job.expert_progress_m
         elif job.compare_to_expert:
-            expert_progress = progress_m(run_rollout(job.scenario, job.seed, None,
+            expert_progress = progress_m(run_rollout(job.scenario, job.seed, Expert(),
                                                      job.rollout).trace)
         label = outcome(rollout.trace)
         row["outcome"] = label

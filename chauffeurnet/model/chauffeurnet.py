@@ -1,13 +1,13 @@
 """ChauffeurNet: FeatureNet -> AgentRNN x N, plus PerceptionRNN and Road Mask Net when training.
 
-Raster channel indices default to the project's 17-channel contract (rasterizer order):
-roadmap r, g, b (0-2), lights t-0.8..t-0.0 (3-7), speed limit (8), route (9), agent box (10),
-objects t-0.8..t-0.0 (11-15), past poses (16).
+The raster channels the model reads by index (past poses, current objects, agent box) are found
+by name in the rasterizer's channel list (``raster_channels``); the defaults are those of the
+cpu raster preset (every preset has the same history).
 """
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 import torch
@@ -23,8 +23,27 @@ from chauffeurnet.model.heatmap import (
 )
 from chauffeurnet.model.perception import PerceptionRNN
 from chauffeurnet.model.roadmask import RoadMaskNet
+from rasterizer.frame import RasterConfig
+from rasterizer.rasterizer import stack_channel_names
 
 TRAINING_HEADS = ("perception", "road_mask")
+
+
+def raster_channels(channel_names: Sequence[str]) -> dict[str, int]:
+    """ChauffeurNet's channel keywords for an input stack, by the rasterizer's channel names
+    (``stack_channel_names``; history channels oldest first, so the last objects one is now)."""
+    names = list(channel_names)
+    objects = [k for k, name in enumerate(names) if name.startswith("objects_t-")]
+    return {"in_channels": len(names), "past_poses_channel": names.index("past_poses"),
+            "current_objects_channel": objects[-1], "agent_box_channel": names.index("agent_box")}
+
+
+def config_channels(raster: RasterConfig) -> dict[str, int]:
+    """``raster_channels`` of the stack a RasterConfig renders."""
+    return raster_channels(stack_channel_names(raster.history_steps, raster.dt_s))
+
+
+_DEFAULT_CHANNELS = config_channels(RasterConfig.cpu())
 
 
 @dataclass
@@ -66,10 +85,10 @@ class ChauffeurNet(nn.Module):
 
     def __init__(
         self,
-        in_channels: int = 17,
-        past_poses_channel: int = 16,
-        current_objects_channel: int = 15,
-        agent_box_channel: int = 10,
+        in_channels: int = _DEFAULT_CHANNELS["in_channels"],
+        past_poses_channel: int = _DEFAULT_CHANNELS["past_poses_channel"],
+        current_objects_channel: int = _DEFAULT_CHANNELS["current_objects_channel"],
+        agent_box_channel: int = _DEFAULT_CHANNELS["agent_box_channel"],
         image_size_px: tuple[int, int] = (200, 200),
         stride: int = 4,
         feature_widths: tuple[int, ...] = (32, 48, 64, 96),

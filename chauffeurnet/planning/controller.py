@@ -12,13 +12,13 @@ The rear axle pursues the rear axle's path: the planned centre poses moved half 
 along their planned headings. On a curve that path runs inside the centre's (the centre slips
 outwards by beta), so pursuing the centre's path with the rear axle put the car ~0.1-0.2 m
 outside every curve. Tuning (seeds 100..119 of recovery, disjoint from the evaluation seeds
-0..19; `experiments/results/controller/`): with the expert's own logged future as the plan, the
-mean lane offset fell from 0.23 m (0.8 s look-ahead, centre path) to 0.13 m (0.4 s, rear path;
-the expert itself 0.09 m), and a ChauffeurNet M0 recovered in 18 of 20 episodes instead of 13.
-It rewards plans whose headings agree with their path: the weaker M4 of 3,500 steps recovered
-in 5 instead of 8, since the rear-axle path turns heading noise into lateral noise (0.1 rad ->
-0.25 m). ``ControllerConfig(lookahead_time_s=0.8, min_lookahead_m=4.0, rear_axle_path=False)``
-is the earlier setting.
+0..19; experiments/diagnostics/controller_tuning.py): with the expert's own logged future as
+the plan, the mean lane offset fell from 0.23 m (0.8 s look-ahead, centre path) to 0.13 m
+(0.4 s, rear path; the expert itself 0.09 m), and a ChauffeurNet M0 recovered in 18 of 20
+episodes instead of 13. It rewards plans whose headings agree with their path: the weaker M4 of
+3,500 steps recovered in 5 instead of 8, since the rear-axle path turns heading noise into
+lateral noise (0.1 rad -> 0.25 m). The earlier setting: ``ControllerConfig(lookahead_time_s=0.8,
+min_lookahead_m=4.0, rear_axle_path=False)``.
 """
 
 from __future__ import annotations

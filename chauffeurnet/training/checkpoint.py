@@ -36,6 +36,13 @@ def save_checkpoint(path: str | os.PathLike, state: dict[str, Any]) -> Path:
     return torch_save_atomic(path, state)
 
 
+def evaluation_settings(state: dict[str, Any]) -> dict[str, Any]:
+    """The settings a checkpoint is evaluated under unless the command line says otherwise,
+    e.g. ``{"controller": {"lookahead_time_s": 0.6}}``: its training config's ``evaluation``
+    block (conf/train.yaml), which the training run and ``export`` record."""
+    return dict(state["config"].get("evaluation") or {})
+
+
 def load_checkpoint(path: str | os.PathLike, map_location: str | torch.device = "cpu") -> dict:
     """Read a checkpoint; a missing or damaged file raises an error naming it."""
     path = Path(path)

@@ -1,18 +1,23 @@
 """A training checkpoint slimmed to what planning needs, e.g. to commit a model to the repository.
 
-    python -m chauffeurnet.training.export runs/m4/best.pt experiments/results/training/m4.pt
+    python -m chauffeurnet.training.export runs/m4/best.pt models/m4.pt \
+        [--evaluation '{"controller": {"lookahead_time_s": 0.6}}']
 
 Keeps the inference weights (FeatureNet and AgentRNN: PerceptionRNN and Road Mask Net are
 training-only), the config, the raster, the step and the best metric; drops the optimiser, the
 scheduler and the RNG state, so the result plans exactly like the source but cannot resume a
-run. Written atomically.
+run. Written atomically. ``--evaluation`` records the settings the model is evaluated under
+(``chauffeurnet.training.checkpoint.evaluation_settings``) in its config, in place of the
+training run's ``evaluation`` option.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 from pathlib import Path
+from typing import Any
 
 from chauffeurnet.model.chauffeurnet import TRAINING_HEADS
 from chauffeurnet.training.checkpoint import load_checkpoint, save_checkpoint
@@ -22,8 +27,12 @@ _HEAD_MODULES = {"perception": "perception_rnn.", "road_mask": "road_mask_net."}
 _KEPT_FIELDS = ("config", "raster", "step", "best_metric")
 
 
-def export_for_planning(source: str | os.PathLike, target: str | os.PathLike) -> Path:
+def export_for_planning(source: str | os.PathLike, target: str | os.PathLike,
+                        evaluation: dict[str, Any] | None = None) -> Path:
+    """``evaluation``: the model's evaluation settings (None: the training run's)."""
     state = load_checkpoint(source)
+    if evaluation is not None:
+        state["config"] = {**state["config"], "evaluation": evaluation}
     dropped = tuple(_HEAD_MODULES[head] for head in TRAINING_HEADS)
     model = {k: v for k, v in state["model"].items() if not k.startswith(dropped)}
     slim = {"model": model, **{k: state[k] for k in _KEPT_FIELDS if k in state},
@@ -35,8 +44,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("source", type=Path, help="a training checkpoint (best.pt, last.pt)")
     parser.add_argument("target", type=Path)
+    parser.add_argument("--evaluation", type=json.loads, default=None,
+                        help="the model's evaluation settings as JSON (default: the run's)")
     args = parser.parse_args()
-    out = export_for_planning(args.source, args.target)
+    out = export_for_planning(args.source, args.target, args.evaluation)
     print(f"{out}: {out.stat().st_size / 1e6:.1f} MB")
 
 

@@ -31,7 +31,7 @@ from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig, split_episod
 from chauffeurnet.data.perturb import PerturbationConfig
 from chauffeurnet.locking import folder_lock
 from chauffeurnet.losses import LossWeights, Targets, total_loss
-from chauffeurnet.model.chauffeurnet import ChauffeurNet
+from chauffeurnet.model.chauffeurnet import ChauffeurNet, config_channels
 from chauffeurnet.model.presets import model_preset
 from chauffeurnet.training.checkpoint import (
     load_checkpoint,
@@ -45,9 +45,6 @@ from chauffeurnet.training.metrics import constant_velocity_px, waypoint_l2_px
 from chauffeurnet.training.precision import as_float, autocast, resolve_precision
 from chauffeurnet.training.sampler import StepBatchSampler
 from rasterizer.frame import RasterConfig
-
-TARGET_KEYS = ("ego_boxes", "object_boxes", "road_mask", "geometry_mask", "waypoints_px",
-               "headings_rad", "speeds_mps", "valid")
 
 
 class NonFiniteLossError(FloatingPointError):
@@ -78,7 +75,18 @@ def load_inference_model(
     missing, _ = model.load_state_dict(state["model"], strict=False)
     if missing:
         raise ValueError(f"checkpoint {checkpoint} lacks model weights {missing[:5]}")
+    check_channels(model, RasterConfig(**state["raster"]), f"checkpoint {checkpoint}")
     return model.to(device).eval(), state
+
+
+def check_channels(model: ChauffeurNet, raster: RasterConfig, what: str) -> None:
+    """Raise ValueError when the channels ``model`` reads by index are not those ``raster``
+    renders under their names (another history length moves every later channel)."""
+    expected = config_channels(raster)
+    read = {name: getattr(model, name) for name in expected}
+    if read != expected:
+        raise ValueError(f"{what}: the model reads raster channels {read} but its raster "
+                         f"config renders them at {expected}")
 
 
 def raster_for(raster_cfg: dict[str, Any], model: ChauffeurNet) -> RasterConfig:
@@ -86,6 +94,7 @@ def raster_for(raster_cfg: dict[str, Any], model: ChauffeurNet) -> RasterConfig:
     name = raster_cfg["preset"]
     raster = RasterConfig.preset(name)
     raster = replace(raster, target_stride=model.stride)
+    check_channels(model, raster, f"raster preset '{name}'")
     if (raster.height_px, raster.width_px) != tuple(model.image_size_px):
         raise ValueError(
             f"raster preset '{name}' is {raster.image_size_px} px but the model expects "
@@ -236,11 +245,32 @@ def run_training(cfg: DictConfig) -> dict[str, Any]:
 
 
 def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
+    """The phases of a run: its folder, data, state (fresh, fine-tuned or resumed), steps."""
     if cfg.threads:
         torch.set_num_threads(int(cfg.threads))
     if cfg.snapshot_every and int(cfg.snapshot_every) % int(cfg.val_every):
         raise ValueError(f"snapshot_every={cfg.snapshot_every} must be a multiple of "
                          f"val_every={cfg.val_every}: snapshots are written at validations")
+    out_dir = _prepare_out_dir(cfg, runtime)
+    config = OmegaConf.to_container(cfg, resolve=True)
+    device = runtime.device
+    precision = resolve_precision(cfg.precision, device)
+    if runtime.is_main and precision != cfg.precision:
+        print(f"precision={cfg.precision}: {precision} on {device}", flush=True)
+
+    torch.manual_seed(cfg.seed)
+    # Perception and road mask are environment losses: with w_env = 0 they are not trained
+    # (nor built, which also keeps DDP free of unused parameters).
+    heads = ("perception", "road_mask") if float(cfg.loss.w_env) > 0 else ()
+    model = build_model(config["model"], training_heads=bool(heads)).to(device)
+    raster = raster_for(config["raster"], model)
+    train_set, val_sets = _datasets(cfg, config, raster)
+    state = _RunState(cfg, config, raster, model, out_dir, runtime)
+    return _run_steps(cfg, config, state, train_set, val_sets, heads, precision)
+
+
+def _prepare_out_dir(cfg: DictConfig, runtime: Runtime) -> Path:
+    """out_dir, made; a run already in it is refused unless resumed or overwritten."""
     out_dir = Path(cfg.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     earlier = [name for name in ("last.pt", "best.pt") if (out_dir / name).exists()]
@@ -256,20 +286,12 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
                     shutil.rmtree(path)
                 else:
                     path.unlink(missing_ok=True)
-    config = OmegaConf.to_container(cfg, resolve=True)
-    device = runtime.device
-    precision = resolve_precision(cfg.precision, device)
-    if runtime.is_main and precision != cfg.precision:
-        print(f"precision={cfg.precision}: {precision} on {device}", flush=True)
+    return out_dir
 
-    torch.manual_seed(cfg.seed)
-    w_env = float(cfg.loss.w_env)
-    # Perception and road mask are environment losses: with w_env = 0 they are not trained
-    # (nor built, which also keeps DDP free of unused parameters).
-    heads = ("perception", "road_mask") if w_env > 0 else ()
-    model = build_model(config["model"], training_heads=bool(heads)).to(device)
-    raster = raster_for(config["raster"], model)
 
+def _datasets(cfg: DictConfig, config: dict[str, Any], raster: RasterConfig
+              ) -> tuple[EpisodeDataset, dict[str, EpisodeDataset]]:
+    """The training set and the clean and perturbed validation sets, split by episode."""
     files = list_episodes(cfg.data.dir)
     if len(files) < 2:
         raise FileNotFoundError(
@@ -281,92 +303,110 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     clean = sample_config(config["data"], perturb_prob=0.0, past_dropout_prob=0.0,
                           rotation_max_deg=0.0)
     val_clean = EpisodeDataset(val_files, raster, clean, cfg.seed + 1)
-    val_sets = {"val_clean": val_clean,
-                "val_perturbed": val_clean.with_sample(replace(clean, perturb_prob=1.0))}
+    return train_set, {"val_clean": val_clean,
+                       "val_perturbed": val_clean.with_sample(replace(clean, perturb_prob=1.0))}
 
-    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.optim.lr,
-                                  weight_decay=cfg.optim.weight_decay)
-    scheduler = torch.optim.lr_scheduler.LambdaLR(
-        optimizer, _lr_lambda(config["optim"], cfg.steps))
-    start_step, best = 0, math.inf
-    last_path, best_path = out_dir / "last.pt", out_dir / "best.pt"
-    if cfg.init_from and not (cfg.resume and last_path.exists()):
-        # Fine-tuning: weights only; optimiser, schedule and step start afresh.
-        missing, _ = model.load_state_dict(
-            load_checkpoint(cfg.init_from, device)["model"], strict=False)
-        if missing:
-            raise ValueError(f"init_from={cfg.init_from!r} lacks weights {missing[:5]}")
-    resumed: dict[str, Any] = {}
-    if cfg.resume and last_path.exists():
+
+class _RunState:
+    """What a checkpoint holds and a resume restores: model (and its weight average),
+    optimiser, schedule, step and best validation score."""
+
+    def __init__(self, cfg: DictConfig, config: dict[str, Any], raster: RasterConfig,
+                 model: ChauffeurNet, out_dir: Path, runtime: Runtime) -> None:
+        self.config, self.raster, self.model = config, raster, model
+        self.runtime, self.device = runtime, runtime.device
+        self.optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.optim.lr,
+                                           weight_decay=cfg.optim.weight_decay)
+        self.scheduler = torch.optim.lr_scheduler.LambdaLR(
+            self.optimizer, _lr_lambda(config["optim"], cfg.steps))
+        self.start_step, self.best = 0, math.inf
+        self.last_path, self.best_path = out_dir / "last.pt", out_dir / "best.pt"
+        if cfg.init_from and not (cfg.resume and self.last_path.exists()):
+            # Fine-tuning: weights only; optimiser, schedule and step start afresh.
+            missing, _ = model.load_state_dict(
+                load_checkpoint(cfg.init_from, self.device)["model"], strict=False)
+            if missing:
+                raise ValueError(f"init_from={cfg.init_from!r} lacks weights {missing[:5]}")
+        resumed = self._resume(cfg, runtime) if cfg.resume and self.last_path.exists() else {}
+        self.ema = (WeightAverage(model, float(cfg.ema_decay)) if cfg.ema_decay is not None
+                    else None)
+        if resumed and ("train_model" in resumed) != (self.ema is not None):
+            # best_metric and best.pt belong to one kind of model: averaged or raw, not a mix
+            kind = "with" if "train_model" in resumed else "without"
+            raise ValueError(f"{self.last_path} was trained {kind} a weight average "
+                             "(ema_decay); resume it with the same ema_decay setting")
+        if self.ema is not None and "train_model" in resumed:
+            self.ema.model.load_state_dict(resumed["model"])
+        # validated and saved as "model"
+        self.planning_model = model if self.ema is None else self.ema.model
+
+    def _resume(self, cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         # on the CPU: the RNG state must stay there; load_state_dict moves the rest over
-        resumed = load_checkpoint(last_path)
+        resumed = load_checkpoint(self.last_path)
         if "optimizer" not in resumed:
             raise ValueError(
-                f"{last_path} holds planning weights only (exported from "
-                f"{resumed.get('exported_from', 'a training checkpoint')}, e.g. a finished run "
-                f"carried by the study's handover): it cannot be resumed. Resume from the "
-                f"run's own last.pt where it was trained, or start afresh")
+                f"{self.last_path} holds planning weights only (exported from "
+                f"{resumed.get('exported_from', 'a training checkpoint')}): it cannot be "
+                f"resumed. Resume from the run's own last.pt, or start afresh")
         # with a weight average, "model" is the average and "train_model" the raw weights
-        model.load_state_dict(resumed.get("train_model", resumed["model"]))
-        optimizer.load_state_dict(resumed["optimizer"])
-        scheduler.load_state_dict(resumed["scheduler"])
+        self.model.load_state_dict(resumed.get("train_model", resumed["model"]))
+        self.optimizer.load_state_dict(resumed["optimizer"])
+        self.scheduler.load_state_dict(resumed["scheduler"])
         set_rng_state(resumed["rng"])
-        start_step, best = int(resumed["step"]), float(resumed["best_metric"])
+        self.start_step, self.best = int(resumed["step"]), float(resumed["best_metric"])
         trained_toward = resumed["config"].get("steps", cfg.steps)
         if runtime.is_main and trained_toward != cfg.steps:
-            warnings.warn(f"{last_path} was trained toward steps={trained_toward}; resumed "
-                          f"with steps={cfg.steps}, its learning-rate schedule changes from "
-                          f"step {start_step} on (the cosine ends at steps)", stacklevel=1)
-    ema = WeightAverage(model, float(cfg.ema_decay)) if cfg.ema_decay is not None else None
-    if resumed and ("train_model" in resumed) != (ema is not None):
-        # best_metric and best.pt belong to one kind of model: averaged or raw, not a mix
-        kind = "with" if "train_model" in resumed else "without"
-        raise ValueError(f"{last_path} was trained {kind} a weight average (ema_decay); "
-                         f"resume it with the same ema_decay setting")
-    if ema is not None and "train_model" in resumed:
-        ema.model.load_state_dict(resumed["model"])
-    planning_model = model if ema is None else ema.model  # validated and saved as "model"
+            warnings.warn(f"{self.last_path} was trained toward steps={trained_toward}; "
+                          f"resumed with steps={cfg.steps}, its learning-rate schedule changes "
+                          f"from step {self.start_step} on (the cosine ends at steps)",
+                          stacklevel=1)
+        return resumed
 
-    def checkpoint_state(step: int) -> dict[str, Any]:
-        raw = {} if ema is None else {"train_model": model.state_dict()}
+    def checkpoint(self, step: int) -> dict[str, Any]:
+        raw = {} if self.ema is None else {"train_model": self.model.state_dict()}
         return {
-            "model": planning_model.state_dict(),
+            "model": self.planning_model.state_dict(),
             **raw,
-            "optimizer": optimizer.state_dict(),
-            "scheduler": scheduler.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "scheduler": self.scheduler.state_dict(),
             "step": step,
-            "best_metric": best,
-            "config": config,
-            "raster": raster.__dict__,
+            "best_metric": self.best,
+            "config": self.config,
+            "raster": self.raster.__dict__,
             "rng": rng_state(),
         }
 
+    def snapshot(self, step: int) -> dict[str, Any]:
+        """Weights only, for picking a checkpoint in closed loop afterwards."""
+        return {"model": self.planning_model.state_dict(), "step": step,
+                "config": self.config, "raster": self.raster.__dict__}
+
+
+def _run_steps(cfg: DictConfig, config: dict[str, Any], state: _RunState,
+               train_set: EpisodeDataset, val_sets: dict[str, EpisodeDataset],
+               heads: tuple[str, ...], precision: str) -> dict[str, Any]:
+    """The steps from ``state.start_step`` on, logging, validating and saving as they go."""
+    runtime, device, model = state.runtime, state.device, state.model
+    out_dir = state.last_path.parent
     net = DistributedDataParallel(model) if runtime.distributed else model
-    sampler = StepBatchSampler(len(train_set), cfg.batch_size, cfg.seed, start_step,
+    sampler = StepBatchSampler(len(train_set), cfg.batch_size, cfg.seed, state.start_step,
                                runtime.rank, runtime.world_size)
     workers = int(cfg.data.workers)
     loader = DataLoader(train_set, batch_sampler=sampler, num_workers=workers,
                         pin_memory=device.type == "cuda", persistent_workers=workers > 0,
                         multiprocessing_context=loader_context(workers))
-    # The same samples every validation, spread evenly over all validation episodes.
-    val_count = min(len(val_sets["val_clean"]), cfg.val_batches * cfg.batch_size)
-    val_keys = np.linspace(0, len(val_sets["val_clean"]) - 1, val_count).round().astype(int)
-    val_loaders = {
-        name: DataLoader(Subset(ds, val_keys.tolist()), batch_size=cfg.batch_size,
-                         shuffle=False, num_workers=0)
-        for name, ds in val_sets.items()
-    }
-    log = MetricsLog(out_dir, start_step, runtime.is_main)
-    weights = LossWeights(imitation=float(cfg.loss.w_imit), environment=w_env,
+    val_loaders = _validation_loaders(cfg, val_sets)
+    log = MetricsLog(out_dir, state.start_step, runtime.is_main)
+    weights = LossWeights(imitation=float(cfg.loss.w_imit), environment=float(cfg.loss.w_env),
                           **(config["loss"].get("terms") or {}))
-    bar = tqdm(total=cfg.steps, initial=start_step, desc=f"train {cfg.experiment_name}",
+    bar = tqdm(total=cfg.steps, initial=state.start_step, desc=f"train {cfg.experiment_name}",
                disable=not (cfg.progress and runtime.is_main), unit="step")
     final: dict[str, Any] = {}
     batches = iter(loader)
     tick, window_samples = time.perf_counter(), 0
     model.train()
     stop_at = cfg.steps if cfg.stop_at_step is None else min(int(cfg.stop_at_step), cfg.steps)
-    for step in range(start_step, stop_at):
+    for step in range(state.start_step, stop_at):
         batch = _to_device(next(batches), device)
         # one generator per step (read-out jitter, imitation dropout): a resumed run draws alike
         generator = torch.Generator().manual_seed(int(cfg.seed) * 1_000_003 + step)
@@ -374,25 +414,25 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
             out = net(batch["inputs"], target_waypoints_px=batch["waypoints_px"], heads=heads,
                       generator=generator)
         loss, terms = total_loss(
-            as_float(out), Targets(**{k: batch[k] for k in TARGET_KEYS}), weights,
+            as_float(out), Targets.from_batch(batch), weights,
             imitation_weight=batch["imitation_weight"],
             imitation_dropout_p=float(cfg.loss.imitation_dropout_p), generator=generator,
         )
         if not torch.isfinite(loss):
             if runtime.is_main:
-                save_checkpoint(out_dir / "nonfinite.pt", checkpoint_state(step))
+                save_checkpoint(out_dir / "nonfinite.pt", state.checkpoint(step))
             raise NonFiniteLossError(
                 f"loss is {loss.item()} at step {step} (terms: "
                 f"{ {k: round(float(v), 4) for k, v in terms.items()} }); the state before this "
                 f"step is in {out_dir / 'nonfinite.pt'}"
             )
-        optimizer.zero_grad(set_to_none=True)
+        state.optimizer.zero_grad(set_to_none=True)
         loss.backward()
         grad_norm = torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.optim.grad_clip_norm)
-        optimizer.step()
-        scheduler.step()
-        if ema is not None:
-            ema.update(model)
+        state.optimizer.step()
+        state.scheduler.step()
+        if state.ema is not None:
+            state.ema.update(model)
         window_samples += batch["inputs"].shape[0] * runtime.world_size
         done = step + 1
         bar.update(1)
@@ -400,7 +440,7 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
             now = time.perf_counter()
             values = {f"train/{k}": float(v) for k, v in terms.items()}
             values.update({"train/loss": float(loss.detach()),
-                           "train/lr": scheduler.get_last_lr()[0],
+                           "train/lr": state.scheduler.get_last_lr()[0],
                            "train/grad_norm": float(grad_norm),
                            "train/samples_per_s": window_samples / (now - tick),
                            "train/perturbed_share": float(batch["perturbed"].float().mean())})
@@ -413,26 +453,41 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
         saving = validating or done == stop_at
         if saving and runtime.is_main:
             if validating:
-                metrics = {f"{name}/{k}": v for name, vl in val_loaders.items()
-                           for k, v in validate(planning_model, vl, raster, device,
-                                                cfg.val_batches).items()}
-                log.log(done, metrics)
-                score = metrics["val_clean/model_l2_px_mean"]
-                final = {**metrics, "step": done}
-                if score < best:
-                    best = score
-                    save_checkpoint(best_path, checkpoint_state(done))
-                if cfg.snapshot_every and done % int(cfg.snapshot_every) == 0:
-                    # weights only, for picking a checkpoint in closed loop afterwards
-                    save_checkpoint(out_dir / "snapshots" / f"step_{done:06d}.pt",
-                                    {"model": planning_model.state_dict(), "step": done,
-                                     "config": config, "raster": raster.__dict__})
+                final = _validate_and_keep(cfg, state, val_loaders, log, done)
             # last: a run killed before it redoes this step, so nothing above is ever missed
-            save_checkpoint(last_path, checkpoint_state(done))
+            save_checkpoint(state.last_path, state.checkpoint(done))
         if saving:
             tick = time.perf_counter()
     bar.close()
     log.close()
-    if runtime.is_main and not final and last_path.exists():
-        final = {"step": int(load_checkpoint(last_path)["step"])}
+    if runtime.is_main and not final and state.last_path.exists():
+        final = {"step": int(load_checkpoint(state.last_path)["step"])}
     return final
+
+
+def _validation_loaders(cfg: DictConfig, val_sets: dict[str, EpisodeDataset]
+                        ) -> dict[str, DataLoader]:
+    """The same samples every validation, spread evenly over all validation episodes."""
+    val_count = min(len(val_sets["val_clean"]), cfg.val_batches * cfg.batch_size)
+    val_keys = np.linspace(0, len(val_sets["val_clean"]) - 1, val_count).round().astype(int)
+    return {name: DataLoader(Subset(ds, val_keys.tolist()), batch_size=cfg.batch_size,
+                             shuffle=False, num_workers=0)
+            for name, ds in val_sets.items()}
+
+
+def _validate_and_keep(cfg: DictConfig, state: _RunState, val_loaders: dict[str, DataLoader],
+                       log: MetricsLog, done: int) -> dict[str, Any]:
+    """Validate, log, keep best.pt when the clean score improved, write the snapshot if due;
+    returns the metrics with the step."""
+    metrics = {f"{name}/{k}": v for name, vl in val_loaders.items()
+               for k, v in validate(state.planning_model, vl, state.raster, state.device,
+                                    cfg.val_batches).items()}
+    log.log(done, metrics)
+    score = metrics["val_clean/model_l2_px_mean"]
+    if score < state.best:
+        state.best = score
+        save_checkpoint(state.best_path, state.checkpoint(done))
+    if cfg.snapshot_every and done % int(cfg.snapshot_every) == 0:
+        save_checkpoint(state.last_path.parent / "snapshots" / f"step_{done:06d}.pt",
+                        state.snapshot(done))
+    return {**metrics, "step": done}

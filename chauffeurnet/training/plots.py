@@ -3,9 +3,12 @@ velocity on clean and perturbed validation data.
 
     python -m chauffeurnet.training.plots runs/m2_cpu/metrics.csv curves.png [--title T]
     python -m chauffeurnet.training.plots runs/m0/metrics.csv runs/m0_more/metrics.csv curves.png
+    python -m chauffeurnet.training.plots runs/m0/metrics.csv runs/m0_more/metrics.csv \
+        --join models/m0_metrics.csv
 
 Several CSVs are one model trained in stages (a run started with ``init_from`` the one before):
 each stage's steps continue the previous stage's last step, and a dotted line marks each start.
+``--join`` writes them as one CSV with a STAGE column, which draws the same figure.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import csv
 import math
 import os
 from collections.abc import Sequence
+from itertools import pairwise
 from pathlib import Path
 
 import matplotlib
@@ -24,6 +28,7 @@ import matplotlib.pyplot as plt  # after use("Agg"): no display here
 
 from chauffeurnet.atomic import atomic_path
 
+STAGE = "stage"  # the column of a joined CSV: 1, 2, ... for the stages in order
 LOSS_TERMS = ("waypoint", "subpixel", "heading", "speed", "box", "collision", "on_road",
               "geometry", "road_mask", "perception")
 
@@ -36,7 +41,7 @@ def _series(rows: list[dict[str, str]], key: str) -> tuple[list[int], list[float
 
 def read_stages(metrics_csvs: Sequence[str | os.PathLike]) -> tuple[list[dict], list[int]]:
     """Rows of each stage's CSV with "step" counted from the first stage's start, and the step
-    at which each later stage starts."""
+    at which each later stage starts (a joined CSV's stages included)."""
     rows: list[dict[str, str]] = []
     starts: list[int] = []
     offset = 0
@@ -47,9 +52,28 @@ def read_stages(metrics_csvs: Sequence[str | os.PathLike]) -> tuple[list[dict], 
             raise ValueError(f"{path} holds no rows")
         if k:
             starts.append(offset)
+        starts += [int(before["step"]) + offset for before, row in pairwise(stage)
+                   if row.get(STAGE) != before.get(STAGE)]
         rows += [{**r, "step": str(int(r["step"]) + offset)} for r in stage]
         offset += max(int(r["step"]) for r in stage)
     return rows, starts
+
+
+def join_stages(metrics_csvs: Sequence[str | os.PathLike], out_csv: str | os.PathLike) -> Path:
+    """The stages' CSVs as one, steps counted on as read_stages counts them, with a STAGE
+    column."""
+    rows: list[dict[str, str]] = []
+    offset = 0
+    for number, path in enumerate(metrics_csvs, start=1):
+        stage, _ = read_stages([path])
+        rows += [{**r, "step": str(int(r["step"]) + offset), STAGE: str(number)} for r in stage]
+        offset += max(int(r["step"]) for r in stage)
+    columns = list(dict.fromkeys(["step", STAGE, *(k for r in rows for k in r)]))
+    with atomic_path(out_csv) as tmp, tmp.open("w", newline="") as f:
+        writer = csv.DictWriter(f, columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    return Path(out_csv)
 
 
 def plot_training_curves(metrics_csv: str | os.PathLike | Sequence[str | os.PathLike],
@@ -100,11 +124,18 @@ def save_figure(fig: plt.Figure, out_png: str | os.PathLike, dpi: int) -> Path:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description="training curves of a run (or of its stages)")
-    parser.add_argument("metrics_csv", nargs="+", type=Path, help="one CSV per stage, in order")
-    parser.add_argument("out_png", type=Path)
+    parser.add_argument("paths", nargs="+", type=Path,
+                        help="one CSV per stage, in order, then the PNG (none with --join)")
     parser.add_argument("--title", default="")
+    parser.add_argument("--join", type=Path, default=None, metavar="OUT_CSV",
+                        help="write the stages as one CSV instead of drawing them")
     args = parser.parse_args()
-    print(plot_training_curves(args.metrics_csv, args.out_png, args.title))
+    if args.join is not None:
+        print(join_stages(args.paths, args.join))
+    elif len(args.paths) < 2:
+        parser.error("give the metrics CSV(s) and the PNG to write")
+    else:
+        print(plot_training_curves(args.paths[:-1], args.paths[-1], args.title))
 
 
 if __name__ == "__main__":

@@ -23,7 +23,6 @@ from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig
 from chauffeurnet.losses import LossWeights, Targets, total_loss
 from chauffeurnet.model.chauffeurnet import ChauffeurNet
 from chauffeurnet.model.presets import model_preset
-from chauffeurnet.training.loop import TARGET_KEYS
 from chauffeurnet.training.precision import as_float
 from chauffeurnet.training.sampler import StepBatchSampler
 from rasterizer.frame import RasterConfig
@@ -49,7 +48,7 @@ def training_rate(model: ChauffeurNet, batch: dict, steps: int) -> float:
             start = time.perf_counter()
         with torch.autocast("cpu", dtype=torch.bfloat16):
             out = model(batch["inputs"], batch["waypoints_px"], heads=("perception", "road_mask"))
-        loss, _ = total_loss(as_float(out), Targets(**{k: batch[k] for k in TARGET_KEYS}),
+        loss, _ = total_loss(as_float(out), Targets.from_batch(batch),
                              weights, batch["imitation_weight"])
         optimizer.zero_grad()
         loss.backward()

@@ -6,7 +6,8 @@ collisions (how many of them ego-caused) and its mean progress relative to the f
     python -m experiments.generalization.report LABEL=DIR [LABEL=DIR ...] [--out FILE.md]
 
 Each DIR is the folder of one ``python -m chauffeurnet.evaluate`` run (its episodes.csv); the
-first is the reference whose seeds every other must share (the expert's, normally).
+first is the reference (the expert's, normally): every other planner's seeds must be among its
+seeds, and a planner run on fewer of them shows its n in the cell.
 """
 
 from __future__ import annotations
@@ -37,12 +38,14 @@ def _rate(k: int, n: int) -> str:
 
 
 def cell(rows: list[dict[str, str]], scenario: str,
-         reference_progress_m: dict[tuple[str, int], float]) -> str:
+         reference_progress_m: dict[tuple[str, int], float], reference_n: int) -> str:
     """``success % [interval] · collide % (ego-caused) · progress``, for one scenario; progress
     is each episode's ``progress_m`` over the reference's on the same seed (1 where the
     reference made under 1 m, as ``episode_metrics`` counts it), capped at 1."""
     mine = [r for r in rows if r["scenario"] == scenario]
     n = len(mine)
+    if not n:
+        return "not run"
     success = sum(r["outcome"] == success_of(scenario) for r in mine)
     collided = sum(r["outcome"] == "collide" for r in mine)
     caused = sum(r.get("ego_caused_collision") == "True" for r in mine
@@ -55,7 +58,8 @@ def cell(rows: list[dict[str, str]], scenario: str,
         progress.append(min(float(r["progress_m"]) / reference_m, 1.0)
                         if reference_m > 1.0 else 1.0)
     shown = f"{np.mean(progress):.2f}" if progress else "–"
-    return f"{_rate(success, n)} · {100 * collided / n:.0f} ({caused}) · {shown}"
+    count = f" (n={n})" if n != reference_n else ""
+    return f"{_rate(success, n)} · {100 * collided / n:.0f} ({caused}) · {shown}{count}"
 
 
 def table(planners: list[tuple[str, Path]]) -> str:
@@ -67,9 +71,10 @@ def table(planners: list[tuple[str, Path]]) -> str:
     for label, rows in loaded[1:]:
         for s in scenarios:
             theirs = sorted(int(r["seed"]) for r in rows if r["scenario"] == s)
-            if theirs != seeds[s]:
-                raise SystemExit(f"{label}: {s} has seeds {theirs[:3]}... against "
-                                 f"{reference_label}'s {seeds[s][:3]}...: not the same episodes")
+            outside = sorted(set(theirs) - set(seeds[s]))
+            if outside:
+                raise SystemExit(f"{label}: {s} has seeds {outside[:3]} that "
+                                 f"{reference_label} lacks: not the same episodes")
     n = {s: len(seeds[s]) for s in scenarios}
     reference_progress_m = {(r["scenario"], int(r["seed"])): float(r["progress_m"])
                             for r in reference if r["outcome"] != "error"}
@@ -77,7 +82,7 @@ def table(planners: list[tuple[str, Path]]) -> str:
              "|---|" + "---|" * len(loaded)]
     for s in scenarios:
         lines.append(f"| {s} ({success_of(s)}, {n[s]}) | "
-                     + " | ".join(cell(rows, s, reference_progress_m) for _, rows in loaded)
+                     + " | ".join(cell(rows, s, reference_progress_m, n[s]) for _, rows in loaded)
                      + " |")
     return "\n".join(lines) + "\n"
 
@@ -94,11 +99,13 @@ def soundness_table(rows: list[dict[str, str]]) -> str:
                  for label in (success_of(s), "collide", "offroad", "stuck")}
         caused = sum(r.get("ego_caused_collision") == "True" for r in mine
                      if r["outcome"] == "collide")
-        completion = [float(r["route_completion"]) for r in mine
+        on_success = [float(r["route_completion"]) for r in mine
                       if r["outcome"] == success_of(s) and r["route_completion"] != ""]
-        completion = [c for c in completion if math.isfinite(c)]
-        shown = (f"{np.mean(completion):.2f} / {min(completion):.2f}" if completion
-                 else "no destination")
+        completion = [c for c in on_success if math.isfinite(c)]
+        if completion:
+            shown = f"{np.mean(completion):.2f} / {min(completion):.2f}"
+        else:
+            shown = "no destination" if on_success else "no success"
         lines.append(f"| {s} | {n} | {_rate(count[success_of(s)], n)} | "
                      f"{_rate(count['collide'], n)} ({caused}) | {_rate(count['offroad'], n)} | "
                      f"{_rate(count['stuck'], n)} | {shown} |")

@@ -17,18 +17,9 @@ import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from experiments.paper_ablation.record import REPO
-
 SUITE_PARTS = ("paper", "rest")
-# Closed-loop rows of the reference planners committed with the repository
-# (experiments/results/suite/README.md says how each was made).
-COMMITTED_REFERENCES = {
-    "expert": REPO / "experiments/results/suite/expert",
-    "constant velocity": REPO / "experiments/results/suite/constant_velocity",
-    "BC clone": REPO / "experiments/results/baseline_highway",
-}
 # The planner spec of each reference the study can evaluate itself (the BC clone needs its
-# own training pipeline: chauffeurnet/baselines).
+# own training pipeline, chauffeurnet/baselines: its folder is given with --reference).
 REFERENCE_PLANNERS = {"expert": "expert", "constant velocity": "constant-velocity"}
 
 
@@ -96,7 +87,7 @@ def checkpoint_and_metrics(path: Path) -> tuple[Path, Path | None]:
 
 
 def pick_rows(pick_dir: Path) -> list[dict[str, str]]:
-    """The rows of pick_dir/pick.csv (experiments/pick_checkpoint.py's), none before a pick."""
+    """The rows of pick_dir/pick.csv (chauffeurnet.pick's), none before a pick."""
     try:
         with (pick_dir / "pick.csv").open() as f:
             return list(csv.DictReader(f))

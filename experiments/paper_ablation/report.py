@@ -160,11 +160,6 @@ def build_report(out_dir: Path, models: Mapping[str, ModelSources],
         links = [f"[{_shown(d)}]({_link(d / 'summary.md', out_dir)})"
                  for d in dirs if (d / "summary.md").exists()]
         lines.append(f"- {name}: {', '.join(links) or 'none found'}")
-    committed = REPO / "experiments/results"
-    if any(d.resolve().is_relative_to(committed) for dirs in references.values() for d in dirs):
-        lines += ["", "Rows read from `experiments/results/` were measured by earlier commits "
-                  "(`experiments/results/suite/README.md` says how); `--evaluate-references` "
-                  "measures the expert and constant velocity with this study's code."]
 
     curves = []
     for model, src in models.items():

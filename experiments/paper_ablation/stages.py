@@ -1,6 +1,6 @@
-"""Each stage of a study: the options it takes, whether its outputs are already there, and the
-command that makes them. Pure functions of the file system and the options, so a resumed
-study (and the tests) can tell what is left without running anything.
+"""Each stage of a study: whether its outputs are already there, and the command that makes
+them. Pure functions of the file system and the study's config (conf/study/default.yaml,
+composed), so a resumed study (and the tests) can tell what is left without running anything.
 """
 
 from __future__ import annotations
@@ -9,15 +9,15 @@ import csv
 import json
 import shlex
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from omegaconf import DictConfig
 
 from chauffeurnet.scenario_names import SCENARIOS
 from chauffeurnet.training.checkpoint import load_checkpoint
 from experiments.paper_ablation.layout import StudyLayout, pick_rows
-from experiments.paper_ablation.paper import EPISODES_PER_SCENARIO, MODELS, PAPER_SCENARIOS
-from experiments.paper_ablation.record import REPO
+from experiments.paper_ablation.paper import PAPER_SCENARIOS
 
 REST_SCENARIOS = tuple(s for s in SCENARIOS if s not in PAPER_SCENARIOS)
 # Where models differ: every model passes slow car (README, Results).
@@ -25,67 +25,16 @@ PICK_SCENARIOS = ("nudge", "recovery")
 # The fastest training setting on the 2-core CPU (README, Train): threads that spin while
 # waiting would steal the data-loader worker's core.
 TRAIN_ENV = {"OMP_WAIT_POLICY": "PASSIVE"}
-# The study's scenario mix (ours: the paper trains on 30 million real-world examples). Against
-# conf/collect.yaml's it has 4x the nudge and 4x the recovery episodes, the proportions of
-# data/ablation_v5, on which the qualifying M4s were trained (README, Results): the nudge's
-# waits behind the parked car and the curved recovery road are where models fail.
-STUDY_MIX = {"highway": 1, "merge": 1, "roundabout": 1, "signalized-intersection": 2,
-             "curvy-road": 2, "nudge": 8, "slow-car": 2, "recovery": 4}
 
 
-@dataclass(frozen=True)
-class StudyOptions:
-    """Everything a study's commands depend on; the defaults are the CPU preset study."""
+def study_layout(cfg: DictConfig) -> StudyLayout:
+    """The folders of the study that ``cfg`` (conf/study/default.yaml, composed) names."""
+    return StudyLayout(Path(cfg.study_dir).resolve())
 
-    root: Path
-    models: tuple[str, ...] = MODELS
-    data_dir: Path | None = None  # None: the study's own data/ folder
-    episodes: int = 448  # expert episodes in STUDY_MIX (about 45 k frames)
-    collect_workers: int = 2
-    steps: int = 12000
-    val_every: int = 500
-    val_batches: int = 20
-    batch_size: int = 16
-    threads: int = 1  # torch threads per training job
-    precision: str = "auto"  # bf16 where native (training/precision.py), else fp32
-    train_jobs: int = 2  # training runs in parallel (Hydra's joblib launcher when > 1): on 2
-    # cores two one-thread jobs make more steps than one job on two threads
-    data_workers: int = 1  # DataLoader workers per training job
-    device: str = "cpu"  # of training: cpu | cuda | cuda:N | auto
-    seed: int = 0
-    # The paper weights perturbed examples' imitation losses 1/10; at our compute 1.0 recovers
-    # more (experiments/results/m4_perturbed_weight/). M0 has no perturbed examples.
-    perturbed_imitation_weight: float = 1.0
-    ema_decay: float | None = 0.998  # plan and validate with the weights' moving average
-    snapshot_every: int = 1500  # kept snapshots/step_N.pt, the candidates of a closed-loop pick
-    train_args: tuple[str, ...] = ()  # further Hydra overrides of every training run
-    eval_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each of the paper's scenarios
-    rest_episodes: int = EPISODES_PER_SCENARIO  # seeds 0.. of each other scenario
-    # further Hydra overrides of the models' closed-loop runs (not the references'), and their
-    # rollout.* ones of the models' picks:
-    # "KEY=VALUE" for every model, "MODEL:KEY=VALUE" for one, e.g.
-    # "m4:+rollout.controller.min_lookahead_m=2.0"
-    eval_args: tuple[str, ...] = ()
-    # per model: the tracking controller's look-ahead, each model's own tuned on seeds 100..119
-    # (README, Results); a model not named keeps the controller's default 0.4 s
-    lookahead_s: tuple[tuple[str, float], ...] = (("m4", 0.6),)
-    eval_workers: int = 2
-    eval_device: str = "cpu"  # of the closed-loop planner: cpu | cuda | cuda:N
-    videos: int = 1  # GIFs of the first seeds of each scenario
-    # the pick: the last pick_last snapshots of each run, in closed loop on nudge and recovery
-    # seeds pick_seed_offset.. (pick_episodes each), disjoint from the evaluation seeds
-    pick_last: int = 3  # 0: evaluate best.pt (the lowest validation loss) instead
-    pick_episodes: int = 20
-    pick_seed_offset: int = 100
-    evaluate_references: bool = False  # also roll out the expert and constant velocity
 
-    @property
-    def layout(self) -> StudyLayout:
-        return StudyLayout(self.root)
-
-    @property
-    def data(self) -> Path:
-        return self.data_dir or self.layout.data
+def data_dir(cfg: DictConfig) -> Path:
+    """The study's episodes: ``data_dir``, else its own data/ folder."""
+    return Path(cfg.data_dir).resolve() if cfg.data_dir else study_layout(cfg).data
 
 
 def shell_line(command: list[str], env: dict[str, str] | None = None) -> str:
@@ -109,11 +58,12 @@ def collect_done(data_dir: Path, episodes: int) -> bool:
     return not manifest.get("missing") and manifest.get("episodes_total", 0) >= episodes
 
 
-def collect_command(opts: StudyOptions) -> list[str]:
-    mix = ",".join(f"{name}:{weight}" for name, weight in STUDY_MIX.items())
+def collect_command(cfg: DictConfig) -> list[str]:
+    s = cfg.study
+    mix = ",".join(f"{name}:{weight}" for name, weight in s.mix.items())
     return [sys.executable, "-m", "chauffeurnet.collect", "~mix", f"+mix={{{mix}}}",
-            f"episodes={opts.episodes}", f"workers={opts.collect_workers}", f"out_dir={opts.data}",
-            f"hydra.run.dir={opts.layout.logs('collect')}"]
+            f"episodes={s.episodes}", f"workers={s.collect_workers}", f"out_dir={data_dir(cfg)}",
+            f"hydra.run.dir={study_layout(cfg).logs('collect')}"]
 
 
 # --- train -----------------------------------------------------------------------------------
@@ -135,22 +85,32 @@ def training_done(run_dir: Path, steps: int) -> bool:
     return step is not None and step >= steps
 
 
-def train_command(opts: StudyOptions, models: list[str]) -> list[str]:
-    """One Hydra multirun over ``models``; resume=true continues any run from its last.pt."""
-    command = [sys.executable, "-m", "chauffeurnet.train", "-m", f"experiment={','.join(models)}",
-               # Hydra fills in each job's experiment_name: one run folder per model.
-               f"out_dir={opts.layout.runs}/${{experiment_name}}", "resume=true",
-               f"data.dir={opts.data}", f"steps={opts.steps}", f"val_every={opts.val_every}",
-               f"val_batches={opts.val_batches}", f"batch_size={opts.batch_size}",
-               f"threads={opts.threads}", f"precision={opts.precision}",
-               f"data.workers={opts.data_workers}", f"device={opts.device}", f"seed={opts.seed}",
-               f"data.perturbed_imitation_weight={opts.perturbed_imitation_weight}",
-               f"ema_decay={'null' if opts.ema_decay is None else opts.ema_decay}",
-               f"snapshot_every={opts.snapshot_every}", "progress=false",
-               f"hydra.sweep.dir={opts.layout.multirun}"]
-    if opts.train_jobs > 1:
-        command += ["hydra/launcher=local", f"hydra.launcher.n_jobs={opts.train_jobs}"]
-    return [*command, *opts.train_args]
+def model_train_overrides(cfg: DictConfig, model: str) -> list[str]:
+    """``model``'s own training overrides (study.model_train_overrides)."""
+    return list(cfg.study.model_train_overrides.get(model) or [])
+
+
+def train_commands(cfg: DictConfig, models: list[str]) -> list[list[str]]:
+    """Hydra multiruns over ``models``, one per set of per-model overrides (a sweep gives every
+    job the same overrides); resume=true continues any run from its last.pt."""
+    s, layout = cfg.study, study_layout(cfg)
+    groups: dict[tuple[str, ...], list[str]] = {}
+    for model in models:
+        groups.setdefault(tuple(model_train_overrides(cfg, model)), []).append(model)
+    common = [f"out_dir={layout.runs}/${{experiment_name}}",  # Hydra fills in each job's
+              "resume=true", f"data.dir={data_dir(cfg)}", f"steps={s.steps}",
+              f"val_every={s.val_every}", f"val_batches={s.val_batches}",
+              f"batch_size={s.batch_size}", f"threads={s.threads}", f"precision={s.precision}",
+              f"data.workers={s.data_workers}", f"device={s.device}", f"seed={s.seed}",
+              f"data.perturbed_imitation_weight={s.perturbed_imitation_weight}",
+              f"ema_decay={'null' if s.ema_decay is None else s.ema_decay}",
+              f"snapshot_every={s.snapshot_every}", "progress=false",
+              f"hydra.sweep.dir={layout.multirun}"]
+    launcher = (["hydra/launcher=local", f"hydra.launcher.n_jobs={s.train_jobs}"]
+                if s.train_jobs > 1 else [])
+    return [[sys.executable, "-m", "chauffeurnet.train", "-m", f"experiment={','.join(group)}",
+             *common, *launcher, *s.train_overrides, *own]
+            for own, group in groups.items()]
 
 
 # --- pick ------------------------------------------------------------------------------------
@@ -170,14 +130,13 @@ def pick_done(pick_dir: Path, candidates: list[Path], inputs: dict[str, Any] | N
               ) -> bool:
     """pick.csv ranks exactly these candidates (a run trained further has new ones), and with
     ``inputs`` the pick's recorded inputs equal them where it has a record (picks made before
-    the record existed have none): a pick under another look-ahead or rollout override is
-    made again."""
+    the record existed have none): a pick under another rollout override is made again."""
     listed = sorted(Path(r["checkpoint"]).resolve() for r in pick_rows(pick_dir))
     if not candidates or listed != sorted(c.resolve() for c in candidates):
         return False
     if inputs is None:
         return True
-    from experiments.pick_checkpoint import INPUTS_NAME  # loaded already by pick_inputs
+    from chauffeurnet.pick import INPUTS_NAME  # loaded already by pick_inputs
 
     recorded = pick_dir / INPUTS_NAME
     try:
@@ -186,36 +145,29 @@ def pick_done(pick_dir: Path, candidates: list[Path], inputs: dict[str, Any] | N
         return False
 
 
-def lookahead_args(opts: StudyOptions, model: str | None, option: str) -> list[str]:
-    """``option`` and ``model``'s own look-ahead, if it has one (else the controller's)."""
-    lookahead = dict(opts.lookahead_s).get(model) if model else None
-    return [] if lookahead is None else [f"{option}{lookahead}"]
-
-
-def pick_rollout_overrides(opts: StudyOptions, model: str) -> list[str]:
+def pick_rollout_overrides(cfg: DictConfig, model: str) -> list[str]:
     """``model``'s rollout.* evaluation overrides, so it is picked as it will be evaluated
     (the others, such as threads or device, do not change how it drives)."""
-    return [arg for arg in model_eval_args(opts.eval_args, model)
-            if arg.lstrip("+~").startswith("rollout.")]
+    return [arg for arg in model_args(cfg, model) if arg.lstrip("+~").startswith("rollout.")]
 
 
-def pick_inputs(opts: StudyOptions, model: str, candidates: list[Path]) -> dict[str, Any]:
-    """What pick_command asks, as experiments/pick_checkpoint.py records it."""
-    from experiments import pick_checkpoint  # the suite: only when a pick is checked
+def pick_inputs(cfg: DictConfig, model: str, candidates: list[Path]) -> dict[str, Any]:
+    """What pick_command asks, as chauffeurnet.pick records it (each candidate's look-ahead
+    is its own: the checkpoint carries it)."""
+    from chauffeurnet import pick  # the suite: only when a pick is checked
 
-    return pick_checkpoint.pick_inputs(
-        candidates, list(PICK_SCENARIOS), opts.pick_episodes, opts.pick_seed_offset,
-        dict(opts.lookahead_s).get(model), pick_rollout_overrides(opts, model))
+    s = cfg.study
+    return pick.pick_inputs(candidates, list(PICK_SCENARIOS), s.pick_episodes,
+                            s.pick_seed_offset, None, pick_rollout_overrides(cfg, model))
 
 
-def pick_command(opts: StudyOptions, model: str, candidates: list[Path]) -> list[str]:
-    overrides = pick_rollout_overrides(opts, model)
-    return [sys.executable, str(REPO / "experiments/pick_checkpoint.py"),
+def pick_command(cfg: DictConfig, model: str, candidates: list[Path]) -> list[str]:
+    s, overrides = cfg.study, pick_rollout_overrides(cfg, model)
+    return [sys.executable, "-m", "chauffeurnet.pick",
             *map(str, candidates), "--scenarios", *PICK_SCENARIOS,
-            "--episodes", str(opts.pick_episodes), "--seed-offset", str(opts.pick_seed_offset),
-            "--evaluation-episodes", str(opts.eval_episodes), "--workers", str(opts.eval_workers),
-            "--out", str(opts.layout.pick(model)), "--redo-stale",
-            *lookahead_args(opts, model, "--lookahead-s="),
+            "--episodes", str(s.pick_episodes), "--seed-offset", str(s.pick_seed_offset),
+            "--evaluation-episodes", str(s.eval_episodes), "--workers", str(s.eval_workers),
+            "--out", str(study_layout(cfg).pick(model)), "--redo-stale",
             *(["--rollout-override", *overrides] if overrides else [])]
 
 
@@ -259,11 +211,11 @@ def open_loop_equivalent_command(checkpoint: Path, data_dir: Path | None, out_js
 SOURCE_NAME = "study_source.json"
 
 
-def evaluation_source(opts: StudyOptions, model: str, checkpoint: Path) -> dict[str, Any]:
+def evaluation_source(cfg: DictConfig, model: str, checkpoint: Path) -> dict[str, Any]:
     """The checkpoint, its step and the model's own evaluation overrides: a model's results
     stand while these stay the same."""
     return {"checkpoint": str(checkpoint), "step": checkpoint_step(checkpoint),
-            "overrides": model_args(opts, model)}
+            "overrides": model_args(cfg, model)}
 
 
 def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int,
@@ -272,7 +224,7 @@ def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int,
     with ``episodes`` episodes, and episodes.csv has ``planner``'s episodes only when it is
     given (a checkpoint picked anew must be evaluated again). With ``source``, the results'
     SOURCE_NAME must equal it where they have one (results made before it existed have not):
-    a checkpoint rewritten in place, or changed --eval-arg or --lookahead, is evaluated again."""
+    a checkpoint rewritten in place, or changed evaluation overrides, is evaluated again."""
     try:
         recorded = out_dir / SOURCE_NAME
         if (source is not None and recorded.exists()
@@ -290,36 +242,23 @@ def evaluation_done(out_dir: Path, scenarios: tuple[str, ...], episodes: int,
     return all(counts.get(s) == episodes for s in scenarios)
 
 
-def model_eval_args(eval_args: tuple[str, ...], model: str | None) -> list[str]:
-    """The overrides of ``eval_args`` that apply to ``model`` (None: a reference, none apply):
-    the unprefixed ones and those prefixed with ``model:``."""
+def model_args(cfg: DictConfig, model: str | None) -> list[str]:
+    """The overrides of ``model``'s closed-loop runs: study.eval_overrides and its own
+    study.model_eval_overrides (none for a reference planner, ``model`` None)."""
     if model is None:
         return []
-    chosen = []
-    for arg in eval_args:
-        prefix, _, rest = arg.partition(":")
-        if not rest or "=" in prefix:  # no model prefix: every model
-            chosen.append(arg)
-        elif prefix == model:
-            chosen.append(rest)
-    return chosen
+    s = cfg.study
+    return [*s.eval_overrides, *(s.model_eval_overrides.get(model) or [])]
 
 
-def model_args(opts: StudyOptions, model: str | None) -> list[str]:
-    """The overrides of ``model``'s closed-loop runs (none for a reference planner)."""
-    # "++": set whether or not an --eval-arg set it too
-    return [*model_eval_args(opts.eval_args, model),
-            *lookahead_args(opts, model, "++rollout.controller.lookahead_time_s=")]
-
-
-def evaluate_command(opts: StudyOptions, planner: str, scenarios: tuple[str, ...],
+def evaluate_command(cfg: DictConfig, planner: str, scenarios: tuple[str, ...],
                      episodes: int, out_dir: Path, model: str | None = None) -> list[str]:
-    """``model``: the study's model name when ``planner`` is its checkpoint (its ``eval_args``
-    apply), None for a reference planner."""
+    """``model``: the study's model name when ``planner`` is its checkpoint (its evaluation
+    overrides apply), None for a reference planner."""
     # Against the expert on the same seed: progress relative to it enters the score.
     compare = planner != "expert"
     return [sys.executable, "-m", "chauffeurnet.evaluate", f"planner={planner}",
             f"scenarios=[{','.join(scenarios)}]", f"episodes={episodes}", "seed_offset=0",
-            f"workers={opts.eval_workers}", f"videos={opts.videos}",
-            f"compare_to_expert={str(compare).lower()}", f"device={opts.eval_device}",
-            f"out_dir={out_dir}", *model_args(opts, model)]
+            f"workers={cfg.study.eval_workers}", f"videos={cfg.study.videos}",
+            f"compare_to_expert={str(compare).lower()}", f"device={cfg.study.eval_device}",
+            f"out_dir={out_dir}", *model_args(cfg, model)]

@@ -76,7 +76,7 @@ class NudgeEnv(ChauffeurEnv):
     """A car parked on the right, in the ego's lane. ``street="undivided"`` (the paper's
     scene, default): one lane each way, and the way around is through the oncoming lane,
     where oncoming cars may come; the expert waits until the pass is clear. ``"one_way"``:
-    two lanes our way (the scene of sessions 1-4), the left one free or with one car.
+    two lanes our way, the left one free or with one car.
     Standard variations: parked car ``PARKED_AHEAD_M[seed % 4]`` ahead of the ego, ego speed
     ``START_SPEEDS_MPS[seed // 4]`` (the paper's 4 positions x 5 speeds); the traffic is drawn
     from the seed."""

@@ -1,7 +1,0 @@
-- planner=constant-velocity
-- episodes=20
-- workers=2
-- videos=1
-- compare_to_expert=true
-- progress=false
-- out_dir=experiments/results/suite/constant_velocity

@@ -1,7 +1,0 @@
-- planner=expert
-- episodes=20
-- workers=1
-- videos=1
-- compare_to_expert=false
-- progress=false
-- out_dir=experiments/results/suite/expert

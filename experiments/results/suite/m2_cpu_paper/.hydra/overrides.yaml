@@ -1,8 +1,0 @@
-- planner=runs/m2_cpu/best.pt
-- scenarios=[nudge,recovery,slow-car]
-- episodes=20
-- workers=2
-- videos=1
-- compare_to_expert=true
-- progress=false
-- out_dir=experiments/results/suite/m2_cpu_paper

@@ -1,8 +1,0 @@
-- planner=runs/m2_cpu/best.pt
-- scenarios=[curvy-road,highway,merge,signalized-intersection,roundabout]
-- episodes=5
-- workers=1
-- videos=1
-- compare_to_expert=false
-- progress=false
-- out_dir=experiments/results/suite/m2_cpu_rest
