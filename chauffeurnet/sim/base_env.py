@@ -28,7 +28,7 @@ from highway_env.envs.common.abstract import AbstractEnv
 
 from chauffeurnet.sim.expert import EgoVehicle
 from chauffeurnet.sim.lights import SignalController
-from chauffeurnet.sim.road import LaneIndex, SignalRoad, is_offroad
+from chauffeurnet.sim.road import LaneIndex, SignalRoad, is_offroad, reached
 from chauffeurnet.sim.vehicles import TrafficTruck, TrafficVehicle
 from rasterizer.scene import LightState
 
@@ -199,13 +199,7 @@ class ChauffeurEnv(AbstractEnv):
         return bool(crossed and on_lane and state == LightState.RED)
 
     def has_arrived(self) -> bool:
-        if self.destination is None:
-            return False
-        _from, _to, s_m = self.destination
-        ego = self.vehicle
-        if ego.lane_index[:2] != (_from, _to):
-            return False
-        return ego.lane.local_coordinates(ego.position)[0] >= s_m
+        return reached(self.vehicle, self.destination)
 
     def _info(self, obs, action=None) -> dict:
         ego = self.vehicle

@@ -74,6 +74,28 @@ def candidates(road, vehicle, lanes: list[AbstractLane]) -> list:
     return [v for v, keep in zip(users, inside, strict=True) if keep]
 
 
+def front_and_rear(road, vehicle, s_m: float, searched: list[tuple[AbstractLane, float]]
+                   ) -> tuple[object, float | None, object, float | None]:
+    """The search's core: over ``candidates`` of the ``searched`` (lane, offset_m) pairs, the
+    nearest road user at or ahead of ``s_m`` and the nearest behind it along them, with their
+    positions along the path: ``(front, s_front_m, rear, s_rear_m)`` (None where there is none).
+    Each user counts on the first searched lane it is on."""
+    s_front = s_rear = None
+    v_front = v_rear = None
+    for v in candidates(road, vehicle, [search_lane for search_lane, _ in searched]):
+        for search_lane, offset_m in searched:
+            s_v, lat_v = search_lane.local_coordinates(v.position)
+            if not search_lane.on_lane(v.position, s_v, lat_v, margin=SEARCH_MARGIN_M):
+                continue
+            s_v += offset_m
+            if s_m <= s_v and (s_front is None or s_v <= s_front):
+                s_front, v_front = s_v, v
+            if s_v < s_m and (s_rear is None or s_v > s_rear):
+                s_rear, v_rear = s_v, v
+            break
+    return v_front, s_front, v_rear, s_rear
+
+
 def stock_neighbour_vehicles(road, vehicle, lane_index=None):
     """highway-env's ``Road.neighbour_vehicles`` (its connected-lanes option included), over
     ``candidates`` only: the same leader and follower, found faster. Installed on a stock
@@ -101,17 +123,5 @@ def stock_neighbour_vehicles(road, vehicle, lane_index=None):
                 else:
                     continue
                 searched.append((prev, -prev.length))
-    s_front = s_rear = None
-    v_front = v_rear = None
-    for v in candidates(road, vehicle, [search_lane for search_lane, _ in searched]):
-        for search_lane, offset_m in searched:
-            s_v, lat_v = search_lane.local_coordinates(v.position)
-            if not search_lane.on_lane(v.position, s_v, lat_v, margin=SEARCH_MARGIN_M):
-                continue
-            s_v += offset_m
-            if s_m <= s_v and (s_front is None or s_v <= s_front):
-                s_front, v_front = s_v, v
-            if s_v < s_m and (s_rear is None or s_v > s_rear):
-                s_rear, v_rear = s_v, v
-            break
+    v_front, _, v_rear, _ = front_and_rear(road, vehicle, s_m, searched)
     return v_front, v_rear

@@ -10,7 +10,7 @@ from highway_env.road.lane import AbstractLane
 from highway_env.road.road import Road, RoadNetwork
 
 from chauffeurnet.sim.lights import SignalController
-from chauffeurnet.sim.nearby import SEARCH_MARGIN_M, candidates
+from chauffeurnet.sim.nearby import front_and_rear
 
 if TYPE_CHECKING:
     from highway_env.vehicle.kinematics import Vehicle
@@ -63,8 +63,8 @@ def neighbours_with_gaps(road: Road, vehicle: Vehicle, lane_index: LaneIndex | N
     connected to it, with the gaps it measured: ``(front, front_gap_m, rear, rear_gap_m)``,
     centre to centre along those lanes (inf where there is no such vehicle). Unlike stock, a
     connected lane pointing back the way we came (the opposite carriageway that starts where
-    an exit lane ends) is not a continuation. Only ``candidates`` near the searched lanes are
-    projected (``chauffeurnet.sim.nearby``). A function, not a method: our vehicles also drive
+    an exit lane ends) is not a continuation. The search itself is
+    ``chauffeurnet.sim.nearby.front_and_rear``. A function, not a method: our vehicles also drive
     on highway-env's own roads."""
     lane_index = lane_index or vehicle.lane_index
     if not lane_index:
@@ -84,22 +84,20 @@ def neighbours_with_gaps(road: Road, vehicle: Vehicle, lane_index: LaneIndex | N
             prev = lanes[min(_id, len(lanes) - 1)]
             if same_direction(prev.heading_at(prev.length), lane.heading_at(0.0)):
                 searched.append((prev, -prev.length))
-    s_front = s_rear = None
-    v_front = v_rear = None
-    for v in candidates(road, vehicle, [search_lane for search_lane, _ in searched]):
-        for search_lane, offset_m in searched:
-            s_v, lat_v = search_lane.local_coordinates(v.position)
-            if not search_lane.on_lane(v.position, s_v, lat_v, margin=SEARCH_MARGIN_M):
-                continue
-            s_v += offset_m
-            if s_m <= s_v and (s_front is None or s_v <= s_front):
-                s_front, v_front = s_v, v
-            if s_v < s_m and (s_rear is None or s_v > s_rear):
-                s_rear, v_rear = s_v, v
-            break
+    v_front, s_front, v_rear, s_rear = front_and_rear(road, vehicle, s_m, searched)
     front_gap_m = np.inf if s_front is None else float(s_front - s_m)
     rear_gap_m = np.inf if s_rear is None else float(s_m - s_rear)
     return v_front, front_gap_m, v_rear, rear_gap_m
+
+
+def reached(vehicle: Vehicle, destination: tuple[str, str, float] | None) -> bool:
+    """Whether ``vehicle`` is on road (from, to) of ``destination`` at least s_m along it."""
+    if destination is None:
+        return False
+    _from, _to, s_m = destination
+    if vehicle.lane_index[:2] != (_from, _to):
+        return False
+    return bool(vehicle.lane.local_coordinates(vehicle.position)[0] >= s_m)
 
 
 def same_direction(heading_a_rad: float, heading_b_rad: float) -> bool:

@@ -18,7 +18,7 @@ from highway_env.vehicle.behavior import IDMVehicle
 
 from chauffeurnet.sim.expert import EgoVehicle
 from chauffeurnet.sim.nearby import stock_neighbour_vehicles
-from chauffeurnet.sim.road import is_offroad, lanes_ahead
+from chauffeurnet.sim.road import is_offroad, lanes_ahead, reached
 from chauffeurnet.sim.wrecks import clear_wrecks
 from chauffeurnet.stock_envs import ARRIVAL_MARGIN_M, ROUTE_HORIZON_M, STOCK_ENVS
 
@@ -122,14 +122,7 @@ def destination_along_m(env) -> float | None:
 def has_arrived(env) -> bool:
     """Whether the ego reached the destination ``adopt_stock_env`` fixed."""
     u = env.unwrapped
-    destination = getattr(u, "chauffeur_destination", None)
-    if destination is None:
-        return False
-    _from, _to, s_m = destination
-    ego = u.vehicle
-    if ego.lane_index[:2] != (_from, _to):
-        return False
-    return bool(ego.lane.local_coordinates(ego.position)[0] >= s_m)
+    return reached(u.vehicle, getattr(u, "chauffeur_destination", None))
 
 
 def step_stock(env, action: dict[str, float] | None, ticks: int, dt_s: float):
