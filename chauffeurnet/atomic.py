@@ -75,3 +75,13 @@ def torch_save_atomic(path: str | os.PathLike, obj: Any) -> Path:
     with atomic_path(path) as tmp, tmp.open("wb") as f:
         torch.save(obj, f)
     return Path(path)
+
+
+def read_json_dict(path: str | os.PathLike) -> dict[str, Any]:
+    """The JSON object in ``path``; {} when the file is missing, unreadable or not an object
+    (a manifest that its folder's files can rebuild)."""
+    try:
+        value = json.loads(Path(path).read_text())
+    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        return {}
+    return value if isinstance(value, dict) else {}

@@ -30,6 +30,25 @@ progress: true
 # Settings a checkpoint of this run is evaluated under unless the evaluation's command line
 # gives the field, e.g. +evaluation.controller.lookahead_time_s=0.6 (ControllerConfig's fields).
 evaluation: {}
+# Closed-loop data aggregation (chauffeurnet/training/aggregation_rounds.py; experiment=m5):
+# training pauses `rounds` times at equal step intervals; each pause rolls the model out on
+# training seeds, forks the simulation every fork_every_s of its drive and lets the expert drive
+# on from there; those labelled episodes (out_dir/aggregated/round_N) join the training set.
+aggregation:
+  rounds: 0             # 0: off (M0..M4)
+  rollouts: 48          # planner rollouts per round, split over the mix by weight
+  # the generalization suite's kinds of traffic beside the paper's scenarios (training seeds)
+  mix: {nudge: 2, recovery: 1, slow-car: 1, signalized-intersection: 2, curvy-road: 1,
+        stock/highway-v0: 2, stock/merge-v0: 1, stock/roundabout-v0: 1,
+        stock/intersection-v1: 2, dense-highway: 1, nudge-two-oncoming: 2,
+        busy-intersection: 2, hard-recovery: 1}
+  base_seed: 5000       # round r: each scenario's seeds from base_seed + r * rollouts
+  fork_every_s: 1.0     # of the planner's drive between forks
+  samples_per_fork: 1   # frames from the fork on that are samples (the expert drives N + this - 1)
+  share: null           # share of training samples from aggregated episodes; null: as many as
+                        # they hold (DAgger's plain union)
+  workers: 1            # rollout processes
+  device: cpu           # of the rolled-out planner
 experiment_name: default
 hydra:
   run:

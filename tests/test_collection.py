@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 
@@ -152,3 +153,26 @@ def test_the_collect_command_collects_only_the_given_mix(tmp_path):
                    check=True, capture_output=True, cwd=CONF.parent, timeout=120)
     assert sorted(p.name for p in list_episodes(out)) == [
         "nudge_001000.npz", "slow-car_001000.npz"]
+
+
+def test_the_interactive_mix_adds_stock_envs_and_harder_variants_to_the_default():
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        interactive = compose("collect_interactive")
+    default = scenario_mix(compose_collect(), [])
+    mix = scenario_mix(interactive, [])
+    assert {k: mix[k] for k in default} == default
+    assert {"stock/highway-v0", "stock/intersection-v1", "busy-intersection",
+            "nudge-two-oncoming"} <= set(mix) - set(default)
+    jobs = plan_jobs(mix, interactive.episodes, interactive.base_seed)
+    assert len(jobs) == interactive.episodes
+
+
+def test_a_stock_env_is_collected_as_the_evaluation_drives_it(tmp_path):
+    job = collection.EpisodeJob("stock/merge-v0", 1000, {}, 200)
+    episode = Episode.load(collection.run_expert_episode(job).save(tmp_path / "m.npz"))
+    assert episode.scenario == "stock/merge-v0" and episode.dt_s == 0.2
+    assert not episode.crashed.any() and not episode.offroad.any()
+    assert 60 < len(episode) <= 201 and episode.agents_valid.any(axis=0).sum() >= 3
+    short = collection.run_expert_episode(collection.EpisodeJob("stock/merge-v0", 1000, {}, 30))
+    assert len(short) == 31
+    np.testing.assert_array_equal(short.ego, episode.ego[:31])

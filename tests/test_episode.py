@@ -29,6 +29,20 @@ def test_round_trip_keeps_every_field(tmp_path):
                                   episode.map.stop_lines[0].points_m)
 
 
+def test_a_slice_keeps_frames_slots_and_where_samples_start(tmp_path):
+    episode = driving_episode(frames=30)
+    episode.sample_from_frame = 12
+    part = Episode.load(episode.sliced(10, 25).save(tmp_path / "part.npz"))
+    assert len(part) == 15 and part.sample_from_frame == 2
+    np.testing.assert_array_equal(part.ego, episode.ego[10:25])
+    np.testing.assert_array_equal(part.agents, episode.agents[10:25])
+    np.testing.assert_array_equal(part.agent_ids, episode.agent_ids)
+    np.testing.assert_array_equal(part.scene(5, 8.0, 1.0, 4).future_poses,
+                                  episode.scene(15, 8.0, 1.0, 4).future_poses)
+    with pytest.raises(ValueError, match="30 frames"):
+        episode.sliced(30)
+
+
 def test_save_leaves_no_temporary_file(tmp_path):
     driving_episode().save(tmp_path / "ep.npz")
     assert [p.name for p in tmp_path.iterdir()] == ["ep.npz"]

@@ -9,7 +9,6 @@ the folder: a second is refused.
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from collections.abc import Mapping
@@ -20,7 +19,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from chauffeurnet.atomic import write_json_atomic
+from chauffeurnet.atomic import read_json_dict, write_json_atomic
 from chauffeurnet.config_checks import require_int, require_number
 from chauffeurnet.data.episode import Episode, EpisodeFormatError
 from chauffeurnet.locking import folder_lock
@@ -58,6 +57,7 @@ def plan_jobs(
     base_seed: int,
     env_config: Mapping[str, Mapping[str, Any]] | None = None,
     max_steps: int = 200,
+    purpose: str = "expert collection",
 ) -> list[EpisodeJob]:
     """Deterministic job list: ``episodes`` split over the mix by weight, seeds counted up.
 
@@ -81,7 +81,7 @@ def plan_jobs(
     counts = np.floor(exact).astype(int)
     for k in np.argsort(-(exact - counts), kind="stable")[: episodes - counts.sum()]:
         counts[k] += 1
-    require_within(base_seed, int(counts.max()), TRAINING_SEEDS, "expert collection")
+    require_within(base_seed, int(counts.max()), TRAINING_SEEDS, purpose)
     env_config = env_config or {}
     return [
         EpisodeJob(name, base_seed + j, dict(env_config.get(name, {})), max_steps)
@@ -91,8 +91,16 @@ def plan_jobs(
 
 
 def run_expert_episode(job: EpisodeJob) -> Episode:
-    """One episode with the expert driving, recorded at the policy rate."""
+    """One episode with the expert driving, recorded at the policy rate. highway-env's own
+    envs (``stock/<id>``) are driven as the evaluation drives them (chauffeurnet.sim.stock:
+    our expert as the ego, the env's time limit for the expert to arrive), ``max_steps`` frames
+    at most."""
     import gymnasium
+
+    from chauffeurnet.scenario_names import is_ours
+
+    if not is_ours(job.scenario):
+        return _stock_expert_episode(job)
 
     import chauffeurnet.sim  # noqa: F401  (registers the environments)
     from chauffeurnet.data.recorder import Recorder
@@ -111,6 +119,14 @@ def run_expert_episode(job: EpisodeJob) -> Episode:
         return recorder.episode
     finally:
         env.close()
+
+
+def _stock_expert_episode(job: EpisodeJob) -> Episode:
+    from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
+
+    episode = run_rollout(job.scenario, job.seed, None,
+                          RolloutConfig(env_config=dict(job.env_config))).episode
+    return episode if len(episode) <= job.max_steps + 1 else episode.sliced(0, job.max_steps + 1)
 
 
 def _collect_one(args: tuple[EpisodeJob, str]) -> EpisodeStats:
@@ -168,7 +184,7 @@ def _file_name(job: EpisodeJob) -> str:
 def _episodes_on_disk(out: Path) -> tuple[dict[str, dict[str, Any]], set[str]]:
     """The stats of every episode file of ``out`` that loads (the manifest's collection times
     kept), and the names of those that do not."""
-    earlier = {e.get("file"): e for e in _read_manifest(out).get("episodes", [])
+    earlier = {e.get("file"): e for e in read_json_dict(out / MANIFEST_NAME).get("episodes", [])
                if isinstance(e, dict)}
     done: dict[str, dict[str, Any]] = {}
     unreadable: set[str] = set()
@@ -180,17 +196,6 @@ def _episodes_on_disk(out: Path) -> tuple[dict[str, dict[str, Any]], set[str]]:
             continue
         done[path.name] = asdict(_stats(path, episode, earlier.get(path.name, {}).get("wall_s")))
     return done, unreadable
-
-
-def _read_manifest(out: Path) -> dict[str, Any]:
-    path = out / MANIFEST_NAME
-    if not path.exists():
-        return {}
-    try:
-        manifest = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        return {}  # rebuilt from the episode files themselves
-    return manifest if isinstance(manifest, dict) else {}
 
 
 def _write_manifest(

@@ -61,7 +61,8 @@ def _keep_stationary(name: str, frame: int, fraction: float) -> bool:
 
 
 class EpisodeDataset(Dataset):
-    """Every frame with a full future of ``raster.future_steps`` steps, from saved episodes."""
+    """Every frame with a full future of ``raster.future_steps`` steps, from saved episodes
+    (from each episode's ``sample_from_frame`` on)."""
 
     def __init__(
         self,
@@ -81,7 +82,7 @@ class EpisodeDataset(Dataset):
         for e, path in enumerate(self.files):
             episode = self._episode(e)
             ego = episode.ego  # [F, 6]
-            for i in range(len(episode) - n):
+            for i in range(episode.sample_from_frame, len(episode) - n):
                 moved_m = np.linalg.norm(ego[i + n, :2] - ego[i, :2])
                 standing = ego[i, 3] < sample.stationary_speed_mps and moved_m < 0.5
                 if standing and not _keep_stationary(path.name, i, sample.stationary_keep_fraction):
@@ -99,6 +100,22 @@ class EpisodeDataset(Dataset):
         other = copy.copy(self)
         other.sample, other._rasterizer = sample, None
         return other
+
+    def mixed(self, first_other_file: int, share: float, seed: int) -> EpisodeDataset:
+        """The same samples re-weighted so that those of files ``first_other_file``.. (the
+        aggregated episodes) make up ``share`` of the index: drawn from them with replacement,
+        by ``seed``, to ``share / (1 - share)`` times the number of the others."""
+        if not 0.0 < share < 1.0:
+            raise ValueError(f"aggregation.share must lie in (0, 1), got {share}")
+        other = self.index[:, 0] >= first_other_file
+        own, extra = self.index[~other], self.index[other]
+        if not len(extra):
+            return self
+        count = max(1, round(share / (1.0 - share) * len(own)))
+        picked = np.random.default_rng([seed, 7]).choice(len(extra), count, replace=True)
+        out = copy.copy(self)
+        out.index = np.concatenate([own, extra[np.sort(picked)]])
+        return out
 
     def _episode(self, e: int) -> Episode:
         if e not in self._episodes:

@@ -7,6 +7,7 @@ frame and ``scene(i)`` slices the history and future the rasterizer needs.
 
 from __future__ import annotations
 
+import copy
 import io
 import json
 import os
@@ -58,6 +59,10 @@ class Episode:
     scenario: str = ""
     seed: int = 0
     config: dict[str, Any] = field(default_factory=dict)
+    # Frames before this one are history only, never training samples: in an aggregated
+    # episode (chauffeurnet.data.aggregation) the planner drove them, so their futures are not
+    # the expert's.
+    sample_from_frame: int = 0
 
     def __post_init__(self) -> None:
         self._n = 0
@@ -126,6 +131,27 @@ class Episode:
         self._lights = grown(self._lights, 0)
         self._flags = grown(self._flags, False)
         self._capacity = capacity
+
+    def sliced(self, start: int, stop: int | None = None) -> Episode:
+        """A copy of frames ``start`` .. ``stop - 1`` (to the last when None), with the map,
+        route and agent slots kept (``sample_from_frame`` counted from ``start``)."""
+        stop = self._n if stop is None else min(stop, self._n)
+        if not 0 <= start < stop:
+            raise ValueError(f"sliced({start}, {stop}): the episode has {self._n} frames")
+        out = Episode(self.map, self.route_m.copy(), self.dt_s, self.scenario, self.seed,
+                      copy.deepcopy(self.config), max(self.sample_from_frame - start, 0))
+        width = len(self.agent_ids)
+        out._n = out._capacity = stop - start
+        out._slot_of_id = dict(self._slot_of_id)
+        out.agent_ids, out.agent_kinds = self.agent_ids.copy(), list(self.agent_kinds)
+        out._times = self._times[start:stop].copy()
+        out._ego = self._ego[start:stop].copy()
+        out._controls = self._controls[start:stop].copy()
+        out._agents = self._agents[start:stop, :width].copy()
+        out._agents_valid = self._agents_valid[start:stop, :width].copy()
+        out._lights = self._lights[start:stop].copy()
+        out._flags = self._flags[start:stop].copy()
+        return out
 
     # ---- views ---------------------------------------------------------------------------
     def __len__(self) -> int:
@@ -249,6 +275,7 @@ class Episode:
             "seed": int(self.seed),
             "dt_s": float(self.dt_s),
             "config": self.config,
+            "sample_from_frame": int(self.sample_from_frame),
             "agent_kinds": self.agent_kinds,
             **_map_header(self.map),
         }
@@ -423,9 +450,13 @@ def _from_arrays(path: Path, data: dict[str, np.ndarray]) -> Episode:
     try:
         episode = Episode(the_map, data["route_m"], float(header["dt_s"]),
                           str(header.get("scenario", "")), int(header.get("seed", 0)),
-                          dict(header.get("config", {})))
+                          dict(header.get("config", {})),
+                          int(header.get("sample_from_frame", 0)))
     except (TypeError, ValueError) as e:
         raise fail("header", f"dt_s, scenario, seed or config of the wrong kind ({e})") from e
+    if not 0 <= episode.sample_from_frame <= n:
+        raise fail("header.sample_from_frame",
+                   f"{episode.sample_from_frame} outside the episode's {n} frames")
     episode._n = episode._capacity = n
     episode._slot_of_id = {int(a): k for k, a in enumerate(data["agent_ids"])}
     episode.agent_ids = data["agent_ids"].astype(np.int64)

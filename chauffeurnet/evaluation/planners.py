@@ -63,6 +63,23 @@ def make_planner(spec: str, device: str = "cpu") -> Driver:
                           f"({type(e).__name__}: {e})") from e
 
 
+_PLANNERS: dict[tuple[str, str], Driver] = {}
+
+
+def cached_planner(spec: str, device: str = "cpu", threads: int = 1) -> Driver:
+    """``make_planner(spec, device)``, loaded once per process (a worker's many rollouts)."""
+    key = (spec, device)
+    if key not in _PLANNERS:
+        # One thread by default: at batch 1 a second one only adds overhead (18 ms -> 40 ms a
+        # planning step, experiments/benchmarks/planning_step.py), and beside other jobs
+        # torch's default of one thread per core made planning 5-10 times slower.
+        import torch
+
+        torch.set_num_threads(threads)
+        _PLANNERS[key] = make_planner(spec, device)
+    return _PLANNERS[key]
+
+
 def planner_rollout(spec: str, rollout: RolloutConfig | None = None,
                     given: Collection[str] = ()) -> RolloutConfig:
     """``rollout`` with the controller settings that the ChauffeurNet checkpoint of ``spec``

@@ -4,12 +4,16 @@ The Recorder logs a frame every 0.2 s exactly as in data collection, so the Driv
 training saw. Every frame the Driver decides (chauffeurnet.planning.driver): a Plan is tracked
 by the controller at the simulation rate, a Command (the end-to-end clone of
 chauffeurnet.baselines) is held for the frame's ticks, and None leaves the simulator's expert at
-the wheel. The car is handed over at the first decision that is not None.
+the wheel. The car is handed over at the first decision that is not None. An ``on_frame``
+observer sees the Simulation at every frame after the warm-up (closed-loop data aggregation
+forks it there: ``Simulation.fork``).
 """
 
 from __future__ import annotations
 
+import copy
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -61,14 +65,15 @@ class Rollout:
 
 def run_rollout(
     scenario: str, seed: int, driver: Driver | None = None, config: RolloutConfig | None = None,
-    render: bool = False,
+    render: bool = False, on_frame: Callable[[Simulation], None] | None = None,
 ) -> Rollout:
-    """One episode of ``driver`` (the Expert when None) on ``scenario`` and ``seed``."""
+    """One episode of ``driver`` (the Expert when None) on ``scenario`` and ``seed``;
+    ``on_frame(sim)`` after each frame recorded from the take-over on, while the episode goes on."""
     config = config or RolloutConfig()
     driver = Expert() if driver is None else driver
     env = _make_env(scenario, config, render)
     try:
-        sim = _Simulation(env, scenario, seed, config, render)
+        sim = Simulation(env, scenario, seed, config, render)
         warmup_ticks = round(config.warmup_s * config.simulation_hz)
         takeover_frame = 0  # a crash in the warm-up leaves the whole episode to judge
         done = sim.run_warmup(warmup_ticks)
@@ -77,6 +82,8 @@ def run_rollout(
         steering = _Steering(config.controller)
         while not done:
             done = sim.step(steering.control_step(sim, driver), in_control=True)
+            if on_frame is not None and not done and sim.at_frame():
+                on_frame(sim)
         trace = _trace(sim, takeover_frame)
         return Rollout(trace, takeover_frame, steering.plans, sim.clock, sim.episode,
                        sim.frames_rgb)
@@ -99,7 +106,7 @@ def _make_env(scenario: str, config: RolloutConfig, render: bool):
     return gymnasium.make(env_id(scenario), config=env_config, render_mode=render_mode)
 
 
-class _Simulation:
+class Simulation:
     """The env one tick at a time, with the Recorder, the clock and the episode's flags."""
 
     def __init__(self, env, scenario: str, seed: int, config: RolloutConfig,
@@ -122,6 +129,15 @@ class _Simulation:
         self.tick = 0
         self.crashed, self.ego_caused, self.offroad_ticks, self.red_light_violations = (
             False, False, 0, 0)
+
+    def at_frame(self) -> bool:
+        """Whether this tick recorded a frame: the Driver decides at the next."""
+        return self.tick % self.ticks_per_frame == 0
+
+    def fork(self) -> Simulation:
+        """An independent copy of the simulation, recorder and episode so far: stepping it
+        leaves this one as it was."""
+        return copy.deepcopy(self)
 
     def run_warmup(self, ticks: int) -> bool:
         """The expert drives ``ticks`` ticks; True when the episode ended in them."""
@@ -151,7 +167,7 @@ class _Simulation:
             self.offroad_ticks += int(self.info["offroad"])
             self.red_light_violations += int(self.info["red_light_violation"])
         done = terminated or truncated
-        if self.tick % self.ticks_per_frame == 0 or done:
+        if self.at_frame() or done:
             t0 = time.perf_counter()
             self.recorder.record()
             if self.render:
@@ -171,10 +187,10 @@ class _Steering:
         self.origin = np.zeros(3)  # world pose when the plan was made
         self.speed_at_plan_mps = self.since_plan_s = 0.0
 
-    def control_step(self, sim: _Simulation, driver: Driver) -> dict[str, float] | None:
+    def control_step(self, sim: Simulation, driver: Driver) -> dict[str, float] | None:
         """The action of this tick; the Driver decides on the frame's ticks."""
         config = sim.config
-        if sim.tick % sim.ticks_per_frame == 0:
+        if sim.at_frame():
             t0 = time.perf_counter()
             scene = sim.episode.scene(-1, config.t_pose_s, config.t_scene_s, 0)
             self.decision = driver.plan(scene)
@@ -191,7 +207,7 @@ class _Steering:
             return action_from(control.steering_rad, control.acceleration_mps2)
         return None
 
-    def _after_decision(self, sim: _Simulation, driver: Driver) -> None:
+    def _after_decision(self, sim: Simulation, driver: Driver) -> None:
         if self.decision is None:
             if self.taken_over:
                 raise ValueError(f"{driver.name}: no decision after taking the car over")
@@ -206,7 +222,7 @@ class _Steering:
             self.plans.append((len(sim.episode) - 1, self.decision))
 
 
-def _trace(sim: _Simulation, takeover_frame: int) -> Trace:
+def _trace(sim: Simulation, takeover_frame: int) -> Trace:
     """What the outcome rules judge: the episode from the take-over on."""
     episode = sim.episode
     route_m, must_arrive, route_has_end = episode.route_m, False, True

@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 from tqdm import tqdm
 
 from chauffeurnet.atomic import atomic_path, write_json_atomic, write_text_atomic
@@ -19,7 +18,7 @@ from chauffeurnet.evaluation.expert_reference import load_expert_progress
 from chauffeurnet.evaluation.metrics import episode_metrics, progress_m
 from chauffeurnet.evaluation.outcomes import labels_of, outcome
 from chauffeurnet.evaluation.parts import PART_RECORD, part_record, record_keys
-from chauffeurnet.evaluation.planners import EXPERT, make_planner
+from chauffeurnet.evaluation.planners import EXPERT, cached_planner, make_planner
 from chauffeurnet.evaluation.rollout import Rollout, RolloutConfig, run_rollout
 from chauffeurnet.evaluation.statistics import wilson_interval
 from chauffeurnet.evaluation.video import raster_panel, side_by_side, write_gif
@@ -52,25 +51,11 @@ class SuiteResult:
     out_dir: Path | None = None
 
 
-_PLANNERS: dict[tuple[str, str], Any] = {}
-
-
-def _planner(spec: str, device: str, threads: int):
-    key = (spec, device)
-    if key not in _PLANNERS:  # one model per worker process, loaded once
-        # One thread by default: at batch 1 a second one only adds overhead (18 ms -> 40 ms a
-        # planning step, experiments/benchmarks/planning_step.py), and beside other jobs
-        # torch's default of one thread per core made planning 5-10 times slower.
-        torch.set_num_threads(threads)
-        _PLANNERS[key] = make_planner(spec, device)
-    return _PLANNERS[key]
-
-
 def run_job(job: SuiteJob) -> dict[str, Any]:
     """One row of episodes.csv; an exception becomes an ``error`` row carrying its message."""
     row: dict[str, Any] = {"scenario": job.scenario, "seed": job.seed, "planner": job.planner}
     try:
-        planner = _planner(job.planner, job.device, job.threads)
+        planner = cached_planner(job.planner, job.device, job.threads)
         planner.reset(job.scenario, job.seed)
         rollout = run_rollout(job.scenario, job.seed, planner, job.rollout,
                               render=job.video_path is not None)

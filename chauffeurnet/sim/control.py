@@ -1,5 +1,5 @@
 """What the closed loop needs from the simulator: the ego's pose each tick, the hand-over from
-the expert to external control, and the controls in highway-env's steering sign."""
+the expert to external control and back, and the controls in highway-env's steering sign."""
 
 from __future__ import annotations
 
@@ -20,6 +20,16 @@ def take_over(env) -> None:
     u = env.unwrapped
     u.config["ego"] = "external"
     u.vehicle.mode = "external"
+
+
+def hand_back(env) -> None:
+    """From now on the expert drives the ego again, from wherever external control left it:
+    it keeps to the lane it is closest to now (a lane change it had begun is forgotten)."""
+    u = env.unwrapped
+    u.config["ego"] = "expert"
+    ego = u.vehicle
+    ego.mode = "expert"
+    ego.target_lane_index = ego.lane_index
 
 
 def action_from(steering_left_rad: float, acceleration_mps2: float) -> dict[str, float]:

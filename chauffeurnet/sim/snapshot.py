@@ -101,16 +101,18 @@ def read_map(env) -> MapData:
 
 
 def _stable_id(env, obj) -> int:
-    """Our vehicles carry ``vehicle_id``; others (stock envs) get one on first sight."""
+    """Our vehicles carry ``vehicle_id``; others (stock envs) get one on first sight, kept on
+    the object itself so that a deep copy of the env (a forked simulation) keeps it too."""
     given = getattr(obj, "vehicle_id", -1)
     if given is not None and given >= 0:
         return int(given)
-    u = env.unwrapped
-    ids = u.__dict__.setdefault("_snapshot_ids", {})
-    key = id(obj)
-    if key not in ids or ids[key][0] is not obj:
-        ids[key] = (obj, 1_000_000 + len(ids))  # keeps obj alive so id(obj) is never reused
-    return ids[key][1]
+    given = getattr(obj, "chauffeur_id", None)
+    if given is None:
+        u = env.unwrapped
+        given = 1_000_000 + u.__dict__.get("chauffeur_ids_given", 0)
+        u.chauffeur_ids_given = given - 1_000_000 + 1
+        obj.chauffeur_id = given
+    return int(given)
 
 
 def _kind(obj) -> str:

@@ -12,6 +12,7 @@ import multiprocessing
 import shutil
 import time
 import warnings
+from collections.abc import Sequence
 from contextlib import nullcontext
 from dataclasses import replace
 from pathlib import Path
@@ -209,7 +210,8 @@ def validate(
 
 
 # What a run writes into its out_dir; overwrite=true removes them before starting afresh.
-RUN_FILES = ("last.pt", "best.pt", "nonfinite.pt", "metrics.csv", "snapshots", "tensorboard")
+RUN_FILES = ("last.pt", "best.pt", "nonfinite.pt", "metrics.csv", "snapshots", "tensorboard",
+             "aggregated")
 
 
 def check_config(cfg: DictConfig) -> None:
@@ -239,13 +241,19 @@ def run_training(cfg: DictConfig) -> dict[str, Any]:
         lock = (folder_lock(cfg.out_dir, wait=False, purpose="trains a model")
                 if runtime.is_main else nullcontext())
         with lock:
+            if int(OmegaConf.select(cfg, "aggregation.rounds", default=0) or 0) > 0:
+                from chauffeurnet.training.aggregation_rounds import train_with_rounds
+
+                return train_with_rounds(cfg, runtime, _train)
             return _train(cfg, runtime)
     finally:
         shutdown(runtime)
 
 
-def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
-    """The phases of a run: its folder, data, state (fresh, fine-tuned or resumed), steps."""
+def _train(cfg: DictConfig, runtime: Runtime, aggregated: Sequence[Path] = ()
+           ) -> dict[str, Any]:
+    """The phases of a run: its folder, data, state (fresh, fine-tuned or resumed), steps.
+    ``aggregated``: folders of aggregated episodes that join the training set."""
     if cfg.threads:
         torch.set_num_threads(int(cfg.threads))
     if cfg.snapshot_every and int(cfg.snapshot_every) % int(cfg.val_every):
@@ -264,7 +272,7 @@ def _train(cfg: DictConfig, runtime: Runtime) -> dict[str, Any]:
     heads = ("perception", "road_mask") if float(cfg.loss.w_env) > 0 else ()
     model = build_model(config["model"], training_heads=bool(heads)).to(device)
     raster = raster_for(config["raster"], model)
-    train_set, val_sets = _datasets(cfg, config, raster)
+    train_set, val_sets = _datasets(cfg, config, raster, aggregated)
     state = _RunState(cfg, config, raster, model, out_dir, runtime)
     return _run_steps(cfg, config, state, train_set, val_sets, heads, precision)
 
@@ -289,9 +297,12 @@ def _prepare_out_dir(cfg: DictConfig, runtime: Runtime) -> Path:
     return out_dir
 
 
-def _datasets(cfg: DictConfig, config: dict[str, Any], raster: RasterConfig
+def _datasets(cfg: DictConfig, config: dict[str, Any], raster: RasterConfig,
+              aggregated: Sequence[Path] = ()
               ) -> tuple[EpisodeDataset, dict[str, EpisodeDataset]]:
-    """The training set and the clean and perturbed validation sets, split by episode."""
+    """The training set and the clean and perturbed validation sets, split by episode. The
+    episodes of ``aggregated`` folders join the training set only: validation stays the same
+    expert episodes throughout, comparable across rounds."""
     files = list_episodes(cfg.data.dir)
     if len(files) < 2:
         raise FileNotFoundError(
@@ -299,7 +310,12 @@ def _datasets(cfg: DictConfig, config: dict[str, Any], raster: RasterConfig
             "(python -m chauffeurnet.collect out_dir=...)"
         )
     train_files, val_files = split_episodes(files, cfg.data.val_fraction, cfg.seed)
-    train_set = EpisodeDataset(train_files, raster, sample_config(config["data"]), cfg.seed)
+    extra = [path for folder in aggregated for path in list_episodes(folder)]
+    train_set = EpisodeDataset(train_files + extra, raster, sample_config(config["data"]),
+                               cfg.seed)
+    share = OmegaConf.select(cfg, "aggregation.share", default=None)
+    if extra and share is not None:
+        train_set = train_set.mixed(len(train_files), float(share), cfg.seed)
     clean = sample_config(config["data"], perturb_prob=0.0, past_dropout_prob=0.0,
                           rotation_max_deg=0.0)
     val_clean = EpisodeDataset(val_files, raster, clean, cfg.seed + 1)

@@ -1,0 +1,164 @@
+"""Closed-loop data aggregation: forks labelled by the expert, resumable rounds, m5 training."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+from chauffeurnet.config_checks import ConfigError
+from chauffeurnet.data.aggregation import (
+    ROUND_MANIFEST,
+    AggregationConfig,
+    aggregate_rollout,
+    run_round,
+)
+from chauffeurnet.data.dataset import EpisodeDataset
+from chauffeurnet.data.episode import Episode
+from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
+from chauffeurnet.planning.constant_velocity import ConstantVelocityPlanner
+from chauffeurnet.planning.driver import Expert
+from chauffeurnet.training.checkpoint import load_checkpoint
+from chauffeurnet.training.loop import run_training
+from rasterizer.frame import RasterConfig
+from tests.helpers import driving_episode
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+MODEL = Path(__file__).resolve().parents[1] / "models" / "chauffeurnet.pt"
+
+
+@pytest.mark.parametrize("scenario", ["recovery", "stock/merge-v0"])
+def test_forks_of_the_expert_label_its_own_logged_future(scenario):
+    config = AggregationConfig(fork_every_s=2.0, samples_per_fork=2)
+    forks = aggregate_rollout(scenario, 1000, Expert(), RolloutConfig(), config)
+    logged = run_rollout(scenario, 1000, Expert(), RolloutConfig()).episode
+    assert len(forks.episodes) >= 2
+    for start, episode in forks.episodes:
+        first = start - episode.sample_from_frame  # the logged frame of the episode's first
+        assert episode.sample_from_frame == round(config.history_s / 0.2)
+        assert len(episode) == episode.sample_from_frame + config.future_steps + 2
+        frames = slice(first, first + len(episode))
+        np.testing.assert_array_equal(episode.times_s, logged.times_s[frames])
+        np.testing.assert_array_equal(episode.ego, logged.ego[frames])
+        ids = [list(logged.agent_ids).index(a) for a in episode.agent_ids]
+        np.testing.assert_array_equal(episode.agents, logged.agents[frames][:, ids])
+
+
+def test_a_fork_hands_the_car_back_to_the_expert():
+    # Constant velocity never steers back from recovery's offset; the expert does.
+    config = AggregationConfig(fork_every_s=1.0)
+    forks = aggregate_rollout("recovery", 1000, ConstantVelocityPlanner(), RolloutConfig(),
+                              config)
+    driven = run_rollout("recovery", 1000, ConstantVelocityPlanner(), RolloutConfig()).episode
+    start, episode = forks.episodes[0]
+    k = episode.sample_from_frame
+    future = slice(k + 1, len(episode))
+    planner_future = driven.ego[start + 1: start + len(episode) - k]
+    np.testing.assert_array_equal(episode.ego[: k + 1, :2], driven.ego[start - k: start + 1, :2])
+    heading_change = np.abs(np.diff(episode.ego[future, 2])).sum()
+    assert heading_change > 5 * np.abs(np.diff(planner_future[:, 2])).sum() + 1e-3
+
+
+def test_only_frames_from_the_fork_on_are_samples(tmp_path):
+    config = AggregationConfig(fork_every_s=1.0, samples_per_fork=3, future_steps=4,
+                               history_s=2.0)
+    forks = aggregate_rollout("stock/merge-v0", 1000, Expert(), RolloutConfig(), config)
+    files = []
+    for start, episode in forks.episodes:
+        files.append(episode.save(tmp_path / f"f{start}.npz"))
+    loaded = Episode.load(files[0])
+    assert loaded.sample_from_frame == 10 and len(loaded) == 10 + 3 + 4
+    dataset = EpisodeDataset(files, replace(RasterConfig.tiny(), future_steps=4))
+    assert len(dataset) == 3 * len(files)
+    assert set(dataset.index[:, 1]) == {10, 11, 12}
+    assert dataset[0]["inputs"].shape[0] > 0
+
+
+def test_a_share_weights_the_aggregated_samples(tmp_path):
+    own = driving_episode(frames=40, seed=0).save(tmp_path / "own.npz")
+    extra = driving_episode(frames=20, seed=1).save(tmp_path / "extra.npz")
+    dataset = EpisodeDataset([own, extra], replace(RasterConfig.tiny(), future_steps=4))
+    n_own = int((dataset.index[:, 0] == 0).sum())
+    mixed = dataset.mixed(1, 0.5, seed=0)
+    assert (mixed.index[:, 0] == 0).sum() == n_own == (mixed.index[:, 0] == 1).sum()
+    np.testing.assert_array_equal(mixed.index, dataset.mixed(1, 0.5, seed=0).index)
+    assert (dataset.mixed(1, 0.2, seed=0).index[:, 0] == 1).sum() == round(n_own / 4)
+    with pytest.raises(ValueError, match=r"aggregation\.share"):
+        dataset.mixed(1, 1.0, seed=0)
+
+
+def _round_files(folder: Path) -> dict[str, Episode]:
+    return {p.name: Episode.load(p) for p in sorted(folder.glob("*.npz"))}
+
+
+@pytest.mark.slow
+def test_a_round_is_resumable_and_deterministic(tmp_path):
+    config = AggregationConfig(mix={"recovery": 1}, rollouts=2, base_seed=5000,
+                               fork_every_s=1.0)
+    first = run_round(str(MODEL), tmp_path / "a", 0, config, progress=False)
+    assert first["complete"] and first["episodes"] > 0
+    assert sorted(r["seed"] for r in first["rollouts"]) == [5000, 5001]
+    # interrupted: one rollout's file lost, as after a kill before its manifest entry
+    run_round(str(MODEL), tmp_path / "b", 0, config, progress=False)
+    lost = sorted((tmp_path / "b").glob("recovery_005001_*.npz"))[0]
+    lost.unlink()
+    before = json.loads((tmp_path / "b" / ROUND_MANIFEST).read_text())
+    again = run_round(str(MODEL), tmp_path / "b", 0, config, progress=False)
+    kept = {r["seed"]: r["wall_s"] for r in before["rollouts"]}
+    redone = {r["seed"]: r["wall_s"] for r in again["rollouts"]}
+    assert redone[5000] == kept[5000] and lost.exists()  # only the damaged rollout was redone
+    a, b = _round_files(tmp_path / "a"), _round_files(tmp_path / "b")
+    assert a.keys() == b.keys()
+    for name in a:
+        np.testing.assert_array_equal(a[name].ego, b[name].ego)
+        np.testing.assert_array_equal(a[name].agents, b[name].agents)
+    with pytest.raises(ConfigError, match="another planner or other settings"):
+        run_round(str(MODEL), tmp_path / "b", 0, AggregationConfig(
+            mix={"recovery": 1}, rollouts=2, base_seed=5000, fork_every_s=0.4), progress=False)
+
+
+def test_m5_is_m4_with_aggregation_rounds():
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        m4 = compose("train", overrides=["experiment=m4"])
+        m5 = compose("train", overrides=["experiment=m5"])
+    assert m4.aggregation.rounds == 0 and m5.aggregation.rounds == 2
+    assert m5.experiment_name == "m5"
+    assert (m5.loss, m5.data) == (m4.loss, m4.data)
+
+
+def _m5_cfg(episodes: Path, out_dir: Path, *overrides: str):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        return compose("train", overrides=[
+            "experiment=m5", "raster=tiny", "model=tiny", f"data.dir={episodes}",
+            f"out_dir={out_dir}", "data.workers=0", "data.val_fraction=0.25", "batch_size=4",
+            "steps=6", "val_every=2", "val_batches=1", "log_every=1", "progress=false",
+            "threads=1", "optim.warmup_steps=2", "aggregation.rounds=1",
+            "aggregation.rollouts=1", "aggregation.mix={recovery: 1}",
+            "aggregation.fork_every_s=1.0", *overrides])
+
+
+@pytest.mark.slow
+def test_m5_trains_through_a_round_and_resumes_to_the_same_weights(tmp_path):
+    episodes = tmp_path / "episodes"
+    for seed in range(4):
+        driving_episode(frames=60, seed=seed).save(episodes / f"test_{seed:06d}.npz")
+    whole = run_training(_m5_cfg(episodes, tmp_path / "whole"))
+    assert whole["step"] == 6
+    round_0 = tmp_path / "whole" / "aggregated" / "round_0"
+    manifest = json.loads((round_0 / ROUND_MANIFEST).read_text())
+    assert manifest["complete"] and manifest["episodes"] > 0
+    assert load_checkpoint(round_0 / "planner.pt")["step"] == 3
+    # stopped before the round, then resumed: the same round and the same final weights
+    run_training(_m5_cfg(episodes, tmp_path / "split", "stop_at_step=3"))
+    assert not (tmp_path / "split" / "aggregated").exists()
+    run_training(_m5_cfg(episodes, tmp_path / "split", "resume=true"))
+    a = load_checkpoint(tmp_path / "whole" / "last.pt")["model"]
+    b = load_checkpoint(tmp_path / "split" / "last.pt")["model"]
+    assert a.keys() == b.keys()
+    for name in a:
+        assert torch.equal(a[name], b[name]), name
