@@ -1,9 +1,10 @@
 """Files that appear whole or not at all: write to a temporary name beside the target, then
 rename onto it (``os.replace`` is atomic within one file system). A killed run leaves the old
-file, or none, never half a new one."""
+file, or none, never half a new one. Beside them, reading such files back."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -85,3 +86,11 @@ def read_json_dict(path: str | os.PathLike) -> dict[str, Any]:
     except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
         return {}
     return value if isinstance(value, dict) else {}
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    digest = hashlib.sha256()
+    with Path(path).open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()

@@ -1,7 +1,8 @@
 """``python -m chauffeurnet.collect``: expert episodes for training (config: conf/collect.yaml).
 
 ``mix={nudge:2,recovery:1}`` replaces conf/collect.yaml's scenario mix; ``mix.nudge=4`` changes
-one weight of it.
+one weight of it. Over a cluster: ``-m shard=0,1,2,3 shards=4 hydra/launcher=slurm``, then the
+same command without shards merges the parts' manifests into manifest.json.
 """
 
 from __future__ import annotations
@@ -42,7 +43,8 @@ def main(cfg: DictConfig) -> None:
         cfg.max_steps,
     )
     out_dir = to_absolute_path(cfg.out_dir)
-    manifest = collect(jobs, out_dir, workers=cfg.workers, progress=cfg.progress)
+    manifest = collect(jobs, out_dir, workers=cfg.workers, progress=cfg.progress,
+                       shard=cfg.shard, shards=cfg.shards)
     print(f"{manifest['episodes_total']} episodes, {manifest['frames_total']} frames in {out_dir}")
     for name, s in manifest["per_scenario"].items():
         print(f"  {name:24s} {s['episodes']:4d} episodes {s['frames']:6d} frames "

@@ -1,10 +1,13 @@
-"""Run independent jobs in worker processes, results as they finish."""
+"""Run independent jobs in worker processes, results as they finish; split jobs into shards for
+processes on other machines (Hydra launchers)."""
 
 from __future__ import annotations
 
 import multiprocessing as mp
 from collections.abc import Callable, Iterable, Iterator
 from typing import TypeVar
+
+from chauffeurnet.config_checks import ConfigError, require_int
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -23,3 +26,13 @@ def map_unordered(fn: Callable[[T], R], items: Iterable[T], workers: int) -> Ite
         return
     with mp.get_context("spawn").Pool(workers) as pool:
         yield from pool.imap_unordered(fn, items)
+
+
+def shard_of(jobs: list[T], shard: int, shards: int) -> list[T]:
+    """Shard ``shard`` of ``shards``: every shards-th job from the shard-th on. Striding gives
+    each shard a share of every scenario, so shards take about as long as each other however
+    much the scenarios' episodes differ in cost."""
+    require_int("shards", shards, minimum=1)
+    if require_int("shard", shard, minimum=0) >= shards:
+        raise ConfigError(f"shard={shard} shards={shards}: expected shard in 0 .. shards - 1")
+    return jobs[shard::shards]

@@ -19,4 +19,9 @@ env_config: {}
 max_steps: 200  # policy steps (0.2 s) per episode at most
 out_dir: data/episodes
 workers: 2
+# Over machines: python -m chauffeurnet.collect -m shard=0,1,2,3 shards=4 hydra/launcher=slurm
+# collects every shards-th job from the shard-th on; the same command without shards then
+# collects nothing more and writes manifest.json of the whole folder.
+shard: 0
+shards: 1
 progress: true

@@ -13,7 +13,7 @@ mix:
   stock/intersection-v1: 2
   dense-highway: 1
   nudge-two-oncoming: 2
-  busy-intersection: 2
+  busy-intersection: 1  # the slowest to simulate: about a minute an episode
   hard-recovery: 1
-episodes: 160
+episodes: 336  # 16 per unit of weight, as conf/collect.yaml's 160: its episodes are these' first
 out_dir: data/interactive

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -138,12 +140,12 @@ def _m5_cfg(episodes: Path, out_dir: Path, *overrides: str):
             f"out_dir={out_dir}", "data.workers=0", "data.val_fraction=0.25", "batch_size=4",
             "steps=6", "val_every=2", "val_batches=1", "log_every=1", "progress=false",
             "threads=1", "optim.warmup_steps=2", "aggregation.rounds=1",
-            "aggregation.rollouts=1", "aggregation.mix={recovery: 1}",
+            "aggregation.rollouts=2", "aggregation.mix={recovery: 1}",
             "aggregation.fork_every_s=1.0", *overrides])
 
 
 @pytest.mark.slow
-def test_m5_trains_through_a_round_and_resumes_to_the_same_weights(tmp_path):
+def test_m5_trains_through_a_round_resumed_or_split_to_the_same_weights(tmp_path):
     episodes = tmp_path / "episodes"
     for seed in range(4):
         driving_episode(frames=60, seed=seed).save(episodes / f"test_{seed:06d}.npz")
@@ -157,8 +159,27 @@ def test_m5_trains_through_a_round_and_resumes_to_the_same_weights(tmp_path):
     run_training(_m5_cfg(episodes, tmp_path / "split", "stop_at_step=3"))
     assert not (tmp_path / "split" / "aggregated").exists()
     run_training(_m5_cfg(episodes, tmp_path / "split", "resume=true"))
+    # the round by hand, split over two shards on the local launcher, then merged
+    cluster = tmp_path / "cluster"
+    run_training(_m5_cfg(episodes, cluster, "stop_at_step=3"))
+    aggregate = [sys.executable, "-m", "chauffeurnet.aggregate", f"run_dir={cluster}", "round=0",
+                 "progress=false"]
+    subprocess.run([*aggregate[:3], "-m", *aggregate[3:], "shard=0,1", "shards=2",
+                    "hydra/launcher=local", f"hydra.sweep.dir={tmp_path / 'h'}"],
+                   check=True, capture_output=True, cwd=CONF.parent, timeout=300)
+    shards = [json.loads((cluster / "aggregated" / "round_0" / f"round.shard-{k}-of-2.json")
+                         .read_text()) for k in (0, 1)]
+    assert [m["rollouts_done"] for m in shards] == [1, 1]
+    subprocess.run([*aggregate, f"hydra.run.dir={tmp_path / 'h1'}"], check=True,
+                   capture_output=True, cwd=CONF.parent, timeout=300)
+    merged = json.loads((cluster / "aggregated" / "round_0" / ROUND_MANIFEST).read_text())
+    assert merged["complete"] and merged["rollouts_done"] == 2
+    assert merged["rollouts"] == sorted(shards[0]["rollouts"] + shards[1]["rollouts"],
+                                        key=lambda r: r["seed"])
+    run_training(_m5_cfg(episodes, cluster, "resume=true"))
     a = load_checkpoint(tmp_path / "whole" / "last.pt")["model"]
-    b = load_checkpoint(tmp_path / "split" / "last.pt")["model"]
-    assert a.keys() == b.keys()
-    for name in a:
-        assert torch.equal(a[name], b[name]), name
+    for other in ("split", "cluster"):
+        b = load_checkpoint(tmp_path / other / "last.pt")["model"]
+        assert a.keys() == b.keys()
+        for name in a:
+            assert torch.equal(a[name], b[name]), (other, name)

@@ -176,3 +176,26 @@ def test_a_stock_env_is_collected_as_the_evaluation_drives_it(tmp_path):
     short = collection.run_expert_episode(collection.EpisodeJob("stock/merge-v0", 1000, {}, 30))
     assert len(short) == 31
     np.testing.assert_array_equal(short.ego, episode.ego[:31])
+
+
+def test_a_collection_sharded_on_the_local_launcher_merges_into_one_manifest(tmp_path):
+    out = tmp_path / "episodes"
+    common = ["mix={nudge:1,slow-car:1}", "episodes=4", "max_steps=1", "workers=1",
+              "progress=false", f"out_dir={out}"]
+    subprocess.run([sys.executable, "-m", "chauffeurnet.collect", "-m", *common, "shards=2",
+                    "shard=0,1", "hydra/launcher=local", f"hydra.sweep.dir={tmp_path / 'h'}"],
+                   check=True, capture_output=True, cwd=CONF.parent, timeout=240)
+    names = ["nudge_001000.npz", "nudge_001001.npz", "slow-car_001000.npz",
+             "slow-car_001001.npz"]
+    assert sorted(p.name for p in list_episodes(out)) == names
+    shard_0 = json.loads((out / "manifest.shard-0-of-2.json").read_text())
+    assert shard_0["missing"] == [] and {e["file"] for e in shard_0["episodes"]} >= {
+        "nudge_001000.npz", "slow-car_001000.npz"}
+    written = {p.name: p.stat().st_mtime_ns for p in list_episodes(out)}
+    subprocess.run([sys.executable, "-m", "chauffeurnet.collect", *common,
+                    f"hydra.run.dir={tmp_path / 'h1'}"],
+                   check=True, capture_output=True, cwd=CONF.parent, timeout=120)
+    merged = json.loads((out / "manifest.json").read_text())
+    assert merged["episodes_total"] == 4 and merged["missing"] == []
+    assert all(e["wall_s"] is not None for e in merged["episodes"])  # kept from the shards'
+    assert {p.name: p.stat().st_mtime_ns for p in list_episodes(out)} == written

@@ -11,12 +11,12 @@ arrives or meets the time limit first) is counted and not saved.
 
 A round is resumable: its manifest (``round.json``, rewritten after every rollout) lists the
 rollouts done and their files; a rerun does the rest, and the same planner, seeds and settings
-give the same files.
+give the same files. Over machines, shards of a round run side by side (``run_round(shard=,
+shards=)``, ``python -m chauffeurnet.aggregate -m shard=...``).
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import time
 from collections import Counter
@@ -27,14 +27,14 @@ from typing import Any
 
 from tqdm import tqdm
 
-from chauffeurnet.atomic import read_json_dict, write_json_atomic
+from chauffeurnet.atomic import file_sha256, read_json_dict, write_json_atomic
 from chauffeurnet.config_checks import ConfigError, require_int, require_number
 from chauffeurnet.data.collection import EpisodeJob, plan_jobs
 from chauffeurnet.data.episode import Episode
 from chauffeurnet.evaluation.outcomes import outcome
 from chauffeurnet.evaluation.rollout import RolloutConfig, Simulation, run_rollout
 from chauffeurnet.locking import folder_lock
-from chauffeurnet.parallel import map_unordered
+from chauffeurnet.parallel import map_unordered, shard_of
 from chauffeurnet.planning.driver import Driver
 from chauffeurnet.scenario_names import file_stem
 from chauffeurnet.sim.control import hand_back
@@ -148,36 +148,44 @@ def _run_round_job(work: _RoundJob) -> dict[str, Any]:
             "wall_s": time.perf_counter() - start}
 
 
-def _sha256(path: str | Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def run_round(planner: str, out_dir: str | Path, round_index: int, config: AggregationConfig,
-              rollout: RolloutConfig | None = None, progress: bool = True) -> dict[str, Any]:
+              rollout: RolloutConfig | None = None, progress: bool = True, shard: int = 0,
+              shards: int = 1) -> dict[str, Any]:
     """Round ``round_index`` of ``planner`` (a checkpoint) into ``out_dir``; returns its
-    manifest. A folder holding a round of another planner or other settings is refused."""
+    manifest. A folder holding a round of another planner or other settings is refused.
+
+    With ``shards`` > 1 (a round split over machines by a Hydra launcher) this rolls out shard
+    ``shard``'s share (chauffeurnet.parallel.shard_of) beside the other shards, under its own
+    lock and manifest (``round.shard-K-of-N.json``); the round without shards afterwards finds
+    their rollouts done and writes ``round.json`` of the whole round."""
     rollout = rollout or RolloutConfig()
     out = Path(out_dir)
-    jobs = config.jobs(round_index)
+    jobs = shard_of(config.jobs(round_index), shard, shards)
     # what decides the round's files (not how many processes or which device make them)
     settings = {k: v for k, v in asdict(config).items() if k not in ("workers", "device")}
-    identity = {"planner_sha256": _sha256(planner), "round": round_index,
+    identity = {"planner_sha256": file_sha256(planner), "round": round_index,
                 "aggregation": _jsonable(settings), "rollout": _jsonable(asdict(rollout))}
-    with folder_lock(out, wait=False, purpose="aggregates a round"):
-        manifest = read_json_dict(out / ROUND_MANIFEST)  # unreadable: the rollouts are redone
-        if manifest and {k: manifest.get(k) for k in identity} != identity:
-            raise ConfigError(f"{out / ROUND_MANIFEST} holds a round of another planner or "
-                              "other settings; aggregate into another folder")
-        done = {r["file_stem"]: r for r in manifest.get("rollouts", [])
-                if all((out / f).exists() for f in r["files"])}
-        todo = [j for j in jobs if file_stem(j.scenario, j.seed) not in done]
+    part = f"shard-{shard}-of-{shards}"
+    name = ROUND_MANIFEST if shards == 1 else f"round.{part}.json"
+    with folder_lock(out if shards == 1 else out / f".{part}", wait=False,
+                     purpose="aggregates a round"):
+        done: dict[str, dict[str, Any]] = {}
+        for path in sorted(out.glob("round*.json")):  # unreadable: its rollouts are redone
+            manifest = read_json_dict(path)
+            if manifest and {k: manifest.get(k) for k in identity} != identity:
+                raise ConfigError(f"{path} holds a round of another planner or other "
+                                  "settings; aggregate into another folder")
+            done.update({r["file_stem"]: r for r in manifest.get("rollouts", [])
+                         if all((out / f).exists() for f in r["files"])})
+        stems = [file_stem(j.scenario, j.seed) for j in jobs]
+        todo = [j for j, stem in zip(jobs, stems, strict=True) if stem not in done]
         bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=f"round {round_index}",
                    unit="rollout", disable=not progress)
         works = [_RoundJob(j, planner, rollout, config, str(out)) for j in todo]
-        manifest = _write_round(out, identity, planner, done, jobs)
+        manifest = _write_round(out / name, identity, planner, done, stems)
         for row in map_unordered(_run_round_job, works, config.workers):
             done[file_stem(row["scenario"], row["seed"])] = row
-            manifest = _write_round(out, identity, planner, done, jobs)
+            manifest = _write_round(out / name, identity, planner, done, stems)
             bar.update(1)
         bar.close()
         return manifest
@@ -187,23 +195,24 @@ def _jsonable(value: Any) -> Any:
     return json.loads(json.dumps(value, default=dict))
 
 
-def _write_round(out: Path, identity: dict[str, Any], planner: str,
-                 done: dict[str, dict[str, Any]], jobs: list[EpisodeJob]) -> dict[str, Any]:
-    rows = sorted(({"file_stem": stem, **row} for stem, row in done.items()),
+def _write_round(path: Path, identity: dict[str, Any], planner: str,
+                 done: dict[str, dict[str, Any]], stems: list[str]) -> dict[str, Any]:
+    """The manifest of the rollouts ``stems`` (a shard's or the whole round's)."""
+    rows = sorted(({**done[stem], "file_stem": stem} for stem in stems if stem in done),
                   key=lambda r: (r["scenario"], r["seed"]))
     manifest = {
         **identity,
         "planner": str(planner),
-        "complete": len(rows) == len(jobs),
+        "complete": len(rows) == len(stems),
         "rollouts_done": len(rows),
-        "rollouts_planned": len(jobs),
+        "rollouts_planned": len(stems),
         "episodes": sum(len(r["files"]) for r in rows),
         "samples": sum(r["samples"] for r in rows),
         "cut_short": sum(r["cut_short"] for r in rows),
         "outcomes": dict(sorted(Counter(r["outcome"] for r in rows).items())),
         "rollouts": rows,
     }
-    write_json_atomic(out / ROUND_MANIFEST, manifest)
+    write_json_atomic(path, manifest)
     return manifest
 
 

@@ -4,7 +4,8 @@ Resumable: an episode whose file exists and loads is never collected again nor o
 that does not load (a crash mid-write leaves only a temp file, but a file damaged later is
 possible) is collected again. The manifest, rewritten atomically after every episode, counts the
 readable episodes of the folder and names the unreadable ones. One collection at a time holds
-the folder: a second is refused.
+the folder, a second is refused; shards of one collection (``collect(shard=, shards=)``) hold
+their own.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from chauffeurnet.atomic import read_json_dict, write_json_atomic
 from chauffeurnet.config_checks import require_int, require_number
 from chauffeurnet.data.episode import Episode, EpisodeFormatError
 from chauffeurnet.locking import folder_lock
-from chauffeurnet.parallel import map_unordered
+from chauffeurnet.parallel import map_unordered, shard_of
 from chauffeurnet.scenario_names import env_id, file_stem
 from chauffeurnet.seeds import TRAINING_SEEDS, require_within
 
@@ -158,23 +159,35 @@ def collect(
     out_dir: str | os.PathLike,
     workers: int = 1,
     progress: bool = True,
+    shard: int = 0,
+    shards: int = 1,
 ) -> dict[str, Any]:
     """Collect every job not already on disk, in ``workers`` processes; returns the manifest.
-    Another collection into ``out_dir`` still running makes this one raise FolderBusyError."""
+    Another collection into ``out_dir`` still running makes this one raise FolderBusyError.
+
+    With ``shards`` > 1 (a collection split over machines by a Hydra launcher) this collects
+    shard ``shard``'s share of the jobs (chauffeurnet.parallel.shard_of) beside the other
+    shards, holding only its own lock and writing its own manifest
+    (``manifest.shard-K-of-N.json``); the same command without shards afterwards collects
+    nothing more and writes ``manifest.json`` of the whole folder."""
     require_int("workers", workers, minimum=1)
+    mine = shard_of(jobs, shard, shards)
     out = Path(out_dir)
-    with folder_lock(out, wait=False, purpose="collects episodes"):
+    part = f"shard-{shard}-of-{shards}"
+    lock = out if shards == 1 else out / f".{part}"
+    manifest_name = MANIFEST_NAME if shards == 1 else f"manifest.{part}.json"
+    with folder_lock(lock, wait=False, purpose="collects episodes"):
         done, unreadable = _episodes_on_disk(out)
-        todo = [job for job in jobs if _file_name(job) not in done]
-        bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="collect", unit="ep",
+        todo = [job for job in mine if _file_name(job) not in done]
+        bar = tqdm(total=len(mine), initial=len(mine) - len(todo), desc="collect", unit="ep",
                    disable=not progress)
         for stats in map_unordered(_collect_one, [(job, str(out)) for job in todo], workers):
             done[stats.file] = asdict(stats)
             unreadable.discard(stats.file)
-            _write_manifest(out, done, unreadable, jobs)
+            _write_manifest(out / manifest_name, done, unreadable, mine)
             bar.update(1)
         bar.close()
-        return _write_manifest(out, done, unreadable, jobs)
+        return _write_manifest(out / manifest_name, done, unreadable, mine)
 
 
 def _file_name(job: EpisodeJob) -> str:
@@ -182,10 +195,11 @@ def _file_name(job: EpisodeJob) -> str:
 
 
 def _episodes_on_disk(out: Path) -> tuple[dict[str, dict[str, Any]], set[str]]:
-    """The stats of every episode file of ``out`` that loads (the manifest's collection times
-    kept), and the names of those that do not."""
-    earlier = {e.get("file"): e for e in read_json_dict(out / MANIFEST_NAME).get("episodes", [])
-               if isinstance(e, dict)}
+    """The stats of every episode file of ``out`` that loads (the collection times of its
+    manifests, shards' included, kept), and the names of those that do not."""
+    earlier = {e.get("file"): e for manifest in sorted(out.glob("manifest*.json"))
+               for e in read_json_dict(manifest).get("episodes", []) if isinstance(e, dict)
+               and e.get("wall_s") is not None}
     done: dict[str, dict[str, Any]] = {}
     unreadable: set[str] = set()
     for path in list_episodes(out):
@@ -199,7 +213,7 @@ def _episodes_on_disk(out: Path) -> tuple[dict[str, dict[str, Any]], set[str]]:
 
 
 def _write_manifest(
-    out: Path, done: dict[str, dict[str, Any]], unreadable: set[str], jobs: list[EpisodeJob]
+    path: Path, done: dict[str, dict[str, Any]], unreadable: set[str], jobs: list[EpisodeJob]
 ) -> dict[str, Any]:
     wanted = {_file_name(j) for j in jobs}
     episodes = sorted(done.values(), key=lambda e: (e["scenario"], e["seed"]))
@@ -225,7 +239,7 @@ def _write_manifest(
         "per_scenario": per_scenario,
         "episodes": episodes,
     }
-    write_json_atomic(out / MANIFEST_NAME, manifest)
+    write_json_atomic(path, manifest)
     return manifest
 
 

@@ -3,14 +3,14 @@ leaves in its folder so that ``chauffeurnet.evaluation.merge`` can check and joi
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from chauffeurnet.config_checks import ConfigError, require_int
+from chauffeurnet.atomic import file_sha256
 from chauffeurnet.evaluation.planners import EXPERT, bc_checkpoint
 from chauffeurnet.evaluation.rollout import RolloutConfig
+from chauffeurnet.parallel import shard_of
 
 PART_RECORD = "evaluation.json"  # beside episodes.csv: what the part ran and with which settings
 # The record's fields that must agree between parts for their rows to form one evaluation.
@@ -23,24 +23,6 @@ def suite_keys(scenarios: list[str], episodes: int, seed_offset: int) -> list[tu
     return [(name, seed_offset + k) for name in scenarios for k in range(episodes)]
 
 
-def shard_keys(keys: list[tuple[str, int]], shard: int, shards: int) -> list[tuple[str, int]]:
-    """Shard ``shard`` of ``shards``: every shards-th job from the shard-th on. Striding gives
-    each shard a share of every scenario, so shards take about as long as each other however
-    much the scenarios' episodes differ in cost."""
-    require_int("shards", shards, minimum=1)
-    if require_int("shard", shard, minimum=0) >= shards:
-        raise ConfigError(f"shard={shard} shards={shards}: expected shard in 0 .. shards - 1")
-    return keys[shard::shards]
-
-
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def part_record(planner: str, rollout: RolloutConfig, compare_to_expert: bool,
                 scenarios: list[str], episodes: int, seed_offset: int, shard: int,
                 shards: int) -> dict[str, Any]:
@@ -49,7 +31,7 @@ def part_record(planner: str, rollout: RolloutConfig, compare_to_expert: bool,
     checkpoint = None if planner in (EXPERT, "constant-velocity") else (
         bc_checkpoint(planner) or Path(planner))
     return {"planner": planner,
-            "planner_sha256": _sha256(checkpoint) if checkpoint is not None else None,
+            "planner_sha256": file_sha256(checkpoint) if checkpoint is not None else None,
             "rollout": asdict(rollout), "compare_to_expert": compare_to_expert,
             "scenarios": list(scenarios), "episodes": episodes, "seed_offset": seed_offset,
             "shard": shard, "shards": shards}
@@ -58,4 +40,4 @@ def part_record(planner: str, rollout: RolloutConfig, compare_to_expert: bool,
 def record_keys(record: dict[str, Any]) -> list[tuple[str, int]]:
     """The (scenario, seed) jobs of the run that wrote ``record``, in its rows' order."""
     keys = suite_keys(record["scenarios"], record["episodes"], record["seed_offset"])
-    return shard_keys(keys, record["shard"], record["shards"])
+    return shard_of(keys, record["shard"], record["shards"])

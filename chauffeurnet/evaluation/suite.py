@@ -199,9 +199,10 @@ def evaluate(
 ) -> SuiteResult:
     """Run every (scenario, seed) and write episodes.csv, summary.csv, summary.md and GIFs of
     the first ``videos`` seeds of each scenario into ``out_dir``. With ``shards`` > 1, only
-    shard ``shard``'s share of the jobs (``parts.shard_keys``); ``evaluation.json`` records what
-    ran, for ``chauffeurnet.evaluate_merge``. ``expert_reference``: the folder of an expert
-    evaluation on the same seeds, whose progress replaces rolling the expert out again."""
+    shard ``shard``'s share of the jobs (``chauffeurnet.parallel.shard_of``);
+    ``evaluation.json`` records what ran, for ``chauffeurnet.evaluate_merge``.
+    ``expert_reference``: the folder of an expert evaluation on the same seeds, whose progress
+    replaces rolling the expert out again."""
     for name in scenarios:
         env_id(name)  # an unknown scenario fails before any work
     if planner not in (EXPERT, "constant-velocity") and not Path(planner).exists():

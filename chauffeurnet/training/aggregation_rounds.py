@@ -75,7 +75,7 @@ def train_with_rounds(cfg: DictConfig, runtime: Runtime,
         if phase == rounds or user_stop <= end:
             break
         if runtime.is_main:
-            _run_round(cfg, phase)
+            aggregate_round(cfg, phase)
         else:  # a round outlasts any collective's timeout: the others wait for its files
             _wait_for_round(round_dir(cfg.out_dir, phase))
     return final
@@ -86,7 +86,10 @@ def _wait_for_round(folder: Path, poll_s: float = 10.0) -> None:
         time.sleep(poll_s)
 
 
-def _run_round(cfg: DictConfig, round_index: int) -> dict[str, Any]:
+def aggregate_round(cfg: DictConfig, round_index: int, shard: int = 0, shards: int = 1
+                    ) -> dict[str, Any]:
+    """Round ``round_index`` of the run ``cfg`` (its config, ``out_dir`` its folder), or a
+    shard of it: the round's planner is the run's ``last.pt`` at the round's step."""
     out = round_dir(cfg.out_dir, round_index)
     planner = out / PLANNER_FILE
     if not planner.exists():  # the model at the end of the phase, fixed for the whole round
@@ -100,8 +103,10 @@ def _run_round(cfg: DictConfig, round_index: int) -> dict[str, Any]:
     raster = RasterConfig(**load_checkpoint(planner)["raster"])
     config = aggregation_config(cfg, raster)
     manifest = run_round(str(planner), out, round_index, config,
-                         planner_rollout(str(planner)), progress=bool(cfg.progress))
-    print(f"round {round_index}: {manifest['rollouts_done']} rollouts "
+                         planner_rollout(str(planner)), progress=bool(cfg.progress),
+                         shard=shard, shards=shards)
+    part = f" (shard {shard} of {shards})" if shards > 1 else ""
+    print(f"round {round_index}{part}: {manifest['rollouts_done']} rollouts "
           f"(planner outcomes {manifest['outcomes']}), {manifest['episodes']} labelled "
           f"episodes, {manifest['cut_short']} forks cut short, in {out}", flush=True)
     return manifest
