@@ -6,8 +6,9 @@ on from the planner's own state. Each fork is saved as one episode: ``history_s`
 planner's drive up to the fork (the past the planner saw) and the expert's drive after it (the
 imitation target, and the other agents' futures for the perception and collision targets). Its
 frames from the fork on are its training samples (``Episode.sample_from_frame``): their futures
-are the expert's. A fork whose copy ends before its labels are complete (the expert collides,
-arrives or meets the time limit first) is counted and not saved.
+are the expert's. A fork is counted and not saved when its copy ends before its labels are
+complete (the expert collides, arrives or meets the time limit first) or when they end off the
+road (the planner left the car where the expert cannot bring it back within the horizon).
 
 A round is resumable: its manifest (``round.json``, rewritten after every rollout) lists the
 rollouts done and their files; a rerun does the rest, and the same planner, seeds and settings
@@ -79,6 +80,7 @@ class RolloutForks:
     episodes: list[tuple[int, Episode]]  # (fork frame of the rollout, episode)
     forks: int = 0
     cut_short: int = 0  # the copy ended before its labels were complete
+    ends_offroad: int = 0  # the labels end off the road
     outcome: str = ""  # the planner's own outcome on the rollout
 
 
@@ -106,6 +108,9 @@ def aggregate_rollout(scenario: str, seed: int, driver: Driver, rollout: Rollout
             ended = fork.step(None, in_control=False)
         if fork.crashed or len(fork.episode) - 1 < start + label_frames:
             result.cut_short += 1
+            return
+        if fork.episode.offroad[-1]:
+            result.ends_offroad += 1
             return
         fork.episode.sample_from_frame = start  # it ends where the last sample's future does
         result.episodes.append((start, fork.episode.sliced(max(start - history_frames, 0))))
@@ -143,7 +148,8 @@ def _run_round_job(work: _RoundJob) -> dict[str, Any]:
         files.append(name)
         frames += len(episode)
     return {"scenario": work.job.scenario, "seed": work.job.seed, "outcome": forks.outcome,
-            "forks": forks.forks, "cut_short": forks.cut_short, "files": files,
+            "forks": forks.forks, "cut_short": forks.cut_short,
+            "ends_offroad": forks.ends_offroad, "files": files,
             "samples": len(files) * work.config.samples_per_fork, "frames_saved": frames,
             "wall_s": time.perf_counter() - start}
 
@@ -209,6 +215,7 @@ def _write_round(path: Path, identity: dict[str, Any], planner: str,
         "episodes": sum(len(r["files"]) for r in rows),
         "samples": sum(r["samples"] for r in rows),
         "cut_short": sum(r["cut_short"] for r in rows),
+        "ends_offroad": sum(r["ends_offroad"] for r in rows),
         "outcomes": dict(sorted(Counter(r["outcome"] for r in rows).items())),
         "rollouts": rows,
     }

@@ -24,12 +24,19 @@ def take_over(env) -> None:
 
 def hand_back(env) -> None:
     """From now on the expert drives the ego again, from wherever external control left it:
-    it keeps to the lane it is closest to now (a lane change it had begun is forgotten)."""
+    it keeps to the lane it is closest to now (a lane change it had begun is forgotten) and
+    goes on along its route from there, or, off its route, along a new one to the same end."""
     u = env.unwrapped
     u.config["ego"] = "expert"
     ego = u.vehicle
     ego.mode = "expert"
     ego.target_lane_index = ego.lane_index
+    route = list(getattr(ego, "route", None) or [])
+    here = [k for k, step in enumerate(route) if tuple(step[:2]) == tuple(ego.lane_index[:2])]
+    if here:
+        ego.route = route[here[0]:]
+    elif route:
+        ego.plan_route_to(route[-1][1])
 
 
 def action_from(steering_left_rad: float, acceleration_mps2: float) -> dict[str, float]:

@@ -108,5 +108,6 @@ def aggregate_round(cfg: DictConfig, round_index: int, shard: int = 0, shards: i
     part = f" (shard {shard} of {shards})" if shards > 1 else ""
     print(f"round {round_index}{part}: {manifest['rollouts_done']} rollouts "
           f"(planner outcomes {manifest['outcomes']}), {manifest['episodes']} labelled "
-          f"episodes, {manifest['cut_short']} forks cut short, in {out}", flush=True)
+          f"episodes, forks unsaved: {manifest['cut_short']} cut short, "
+          f"{manifest['ends_offroad']} ending off the road; in {out}", flush=True)
     return manifest
