@@ -183,3 +183,17 @@ def test_m5_trains_through_a_round_resumed_or_split_to_the_same_weights(tmp_path
         assert a.keys() == b.keys()
         for name in a:
             assert torch.equal(a[name], b[name]), (other, name)
+
+
+def test_the_fork_picture_marks_the_expert_labels(tmp_path):
+    from experiments.diagnostics.fork_pictures import TILE_PX, fork_tile
+    from rasterizer.rasterizer import Rasterizer
+
+    config = AggregationConfig(fork_every_s=4.0)
+    _, episode = aggregate_rollout("stock/merge-v0", 1000, Expert(), RolloutConfig(),
+                                   config).episodes[0]
+    path = episode.save(tmp_path / "fork.npz")
+    tile = fork_tile(Rasterizer(RasterConfig.tiny()), path)
+    assert tile.shape[0] == TILE_PX
+    magenta = (tile[..., 0] == 255) & (tile[..., 1] == 0) & (tile[..., 2] == 255)
+    assert magenta.sum() > 10 * config.future_steps  # a dot per labelled waypoint

@@ -237,6 +237,25 @@ def test_init_from_starts_with_the_given_weights(episodes, tmp_path):
             torch.testing.assert_close(value, b[name], msg=name)
 
 
+def test_fine_tuning_from_a_planning_export_starts_only_the_training_heads_afresh(
+        episodes, tmp_path):
+    from chauffeurnet.training.export import export_for_planning
+
+    run_training(tiny_cfg(episodes, tmp_path / "a", "experiment=m4", "steps=2", "val_every=2"))
+    slim = export_for_planning(tmp_path / "a" / "last.pt", tmp_path / "slim.pt")
+    run_training(tiny_cfg(episodes, tmp_path / "b", "experiment=m4", "steps=1", "val_every=1",
+                          f"init_from={slim}", "optim.lr=0.0"))
+    a, b = load_checkpoint(slim)["model"], load_checkpoint(tmp_path / "b" / "last.pt")["model"]
+    for name, value in a.items():
+        if value.is_floating_point() and "running" not in name:
+            torch.testing.assert_close(value, b[name], msg=name)
+    planning_only = {k: v for k, v in a.items() if not k.startswith("feature_net.")}
+    torch.save({**load_checkpoint(slim), "model": planning_only}, tmp_path / "partial.pt")
+    with pytest.raises(ValueError, match="lacks weights"):
+        run_training(tiny_cfg(episodes, tmp_path / "c", "experiment=m4", "steps=1",
+                              f"init_from={tmp_path / 'partial.pt'}"))
+
+
 def test_export_keeps_the_inference_path_only(episodes, tmp_path):
     from chauffeurnet.training.export import export_for_planning
     from chauffeurnet.training.loop import build_model

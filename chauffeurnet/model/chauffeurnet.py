@@ -27,6 +27,8 @@ from rasterizer.frame import RasterConfig
 from rasterizer.rasterizer import stack_channel_names
 
 TRAINING_HEADS = ("perception", "road_mask")
+# the state-dict prefix of each training-only head's weights
+TRAINING_HEAD_PREFIXES = {"perception": "perception_rnn.", "road_mask": "road_mask_net."}
 
 
 def raster_channels(channel_names: Sequence[str]) -> dict[str, int]:

@@ -32,7 +32,11 @@ from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig, split_episod
 from chauffeurnet.data.perturb import PerturbationConfig
 from chauffeurnet.locking import folder_lock
 from chauffeurnet.losses import LossWeights, Targets, total_loss
-from chauffeurnet.model.chauffeurnet import ChauffeurNet, config_channels
+from chauffeurnet.model.chauffeurnet import (
+    TRAINING_HEAD_PREFIXES,
+    ChauffeurNet,
+    config_channels,
+)
 from chauffeurnet.model.presets import model_preset
 from chauffeurnet.training.checkpoint import (
     load_checkpoint,
@@ -338,11 +342,17 @@ class _RunState:
         self.start_step, self.best = 0, math.inf
         self.last_path, self.best_path = out_dir / "last.pt", out_dir / "best.pt"
         if cfg.init_from and not (cfg.resume and self.last_path.exists()):
-            # Fine-tuning: weights only; optimiser, schedule and step start afresh.
+            # Fine-tuning: weights only; optimiser, schedule and step start afresh. A planning
+            # export (models/*.pt) lacks the training-only heads: they start afresh too.
             missing, _ = model.load_state_dict(
                 load_checkpoint(cfg.init_from, self.device)["model"], strict=False)
-            if missing:
-                raise ValueError(f"init_from={cfg.init_from!r} lacks weights {missing[:5]}")
+            heads = tuple(TRAINING_HEAD_PREFIXES.values())
+            lacking = [name for name in missing if not name.startswith(heads)]
+            if lacking:
+                raise ValueError(f"init_from={cfg.init_from!r} lacks weights {lacking[:5]}")
+            if missing and runtime.is_main:
+                print(f"init_from={cfg.init_from}: planning weights only; the training heads "
+                      "(PerceptionRNN, Road Mask Net) start afresh", flush=True)
         resumed = self._resume(cfg, runtime) if cfg.resume and self.last_path.exists() else {}
         self.ema = (WeightAverage(model, float(cfg.ema_decay)) if cfg.ema_decay is not None
                     else None)
