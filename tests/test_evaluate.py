@@ -7,7 +7,7 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
-from chauffeurnet.evaluation import suite
+from chauffeurnet.evaluation import planners, suite
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import SuiteJob, evaluate, run_job
 from chauffeurnet.planning.controller import ControllerConfig
@@ -58,7 +58,7 @@ class BrokenPlanner:
 
 
 def test_a_raising_episode_becomes_an_error_row(monkeypatch):
-    monkeypatch.setitem(suite._PLANNERS, ("broken", "cpu"), BrokenPlanner())
+    monkeypatch.setitem(planners._PLANNERS, ("broken", "cpu"), BrokenPlanner())
     row = run_job(SuiteJob("nudge", 0, "broken", RolloutConfig(), compare_to_expert=False))
     assert row["outcome"] == "error" and "planner exploded" in row["error"]
 
@@ -88,8 +88,8 @@ def test_stock_highway_env_runs_with_any_planner(planner):
 
 def test_the_planning_process_uses_the_configured_torch_threads(monkeypatch):
     before = torch.get_num_threads()
-    monkeypatch.setattr(suite, "make_planner", lambda spec, device: BrokenPlanner())
-    monkeypatch.setattr(suite, "_PLANNERS", {})  # empty: run_job loads the planner itself
+    monkeypatch.setattr(planners, "make_planner", lambda spec, device: BrokenPlanner())
+    monkeypatch.setattr(planners, "_PLANNERS", {})  # empty: run_job loads the planner itself
     try:
         run_job(SuiteJob("nudge", 0, "threads-probe", RolloutConfig(), compare_to_expert=False,
                          threads=1))
