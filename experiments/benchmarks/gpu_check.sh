@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The prepared GPU check (issue 7: the GPU preset's speed, and how long the study takes there),
+# The prepared GPU check (the GPU preset's speed, and how long the study takes there),
 # written to fit one call of a borrowed GPU machine (about 5-8 minutes):
 #   1. model throughput of the paper and cpu presets at the GPU preset's batch (64), fp32 and
 #      bf16
