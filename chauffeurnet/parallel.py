@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 from collections.abc import Callable, Iterable, Iterator
+from pathlib import Path
 from typing import TypeVar
 
 from chauffeurnet.config_checks import ConfigError, require_int
@@ -36,3 +37,15 @@ def shard_of(jobs: list[T], shard: int, shards: int) -> list[T]:
     if require_int("shard", shard, minimum=0) >= shards:
         raise ConfigError(f"shard={shard} shards={shards}: expected shard in 0 .. shards - 1")
     return jobs[shard::shards]
+
+
+def shard_files(folder: Path, manifest_name: str, shard: int, shards: int) -> tuple[Path, Path]:
+    """Where a job that fills ``folder`` in shard ``shard`` of ``shards`` holds its lock and
+    writes its manifest: the folder and ``manifest_name`` itself when unsharded, else a lock
+    folder and a manifest of the shard's own (``round.json`` -> ``round.shard-K-of-N.json``),
+    so that shards run side by side and the unsharded rerun merges them."""
+    if shards == 1:
+        return folder, folder / manifest_name
+    part = f"shard-{shard}-of-{shards}"
+    stem, dot, suffix = manifest_name.partition(".")
+    return folder / f".{part}", folder / f"{stem}.{part}{dot}{suffix}"

@@ -197,3 +197,12 @@ def test_the_fork_picture_marks_the_expert_labels(tmp_path):
     assert tile.shape[0] == TILE_PX
     magenta = (tile[..., 0] == 255) & (tile[..., 1] == 0) & (tile[..., 2] == 255)
     assert magenta.sum() > 10 * config.future_steps  # a dot per labelled waypoint
+
+
+def test_a_share_outside_zero_to_one_is_refused_before_any_step(tmp_path):
+    episodes = tmp_path / "episodes"
+    for seed in range(2):
+        driving_episode(frames=40, seed=seed).save(episodes / f"test_{seed:06d}.npz")
+    with pytest.raises(ValueError, match=r"aggregation\.share must lie in \(0, 1\)"):
+        run_training(_m5_cfg(episodes, tmp_path / "run", "aggregation.share=1.0"))
+    assert not (tmp_path / "run" / "last.pt").exists()

@@ -35,7 +35,7 @@ from chauffeurnet.data.episode import Episode
 from chauffeurnet.evaluation.outcomes import outcome
 from chauffeurnet.evaluation.rollout import RolloutConfig, Simulation, run_rollout
 from chauffeurnet.locking import folder_lock
-from chauffeurnet.parallel import map_unordered, shard_of
+from chauffeurnet.parallel import map_unordered, shard_files, shard_of
 from chauffeurnet.planning.driver import Driver
 from chauffeurnet.scenario_names import file_stem
 from chauffeurnet.sim.control import hand_back
@@ -171,10 +171,8 @@ def run_round(planner: str, out_dir: str | Path, round_index: int, config: Aggre
     settings = {k: v for k, v in asdict(config).items() if k not in ("workers", "device")}
     identity = {"planner_sha256": file_sha256(planner), "round": round_index,
                 "aggregation": _jsonable(settings), "rollout": _jsonable(asdict(rollout))}
-    part = f"shard-{shard}-of-{shards}"
-    name = ROUND_MANIFEST if shards == 1 else f"round.{part}.json"
-    with folder_lock(out if shards == 1 else out / f".{part}", wait=False,
-                     purpose="aggregates a round"):
+    lock, manifest_path = shard_files(out, ROUND_MANIFEST, shard, shards)
+    with folder_lock(lock, wait=False, purpose="aggregates a round"):
         done: dict[str, dict[str, Any]] = {}
         for path in sorted(out.glob("round*.json")):  # unreadable: its rollouts are redone
             manifest = read_json_dict(path)
@@ -188,10 +186,10 @@ def run_round(planner: str, out_dir: str | Path, round_index: int, config: Aggre
         bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=f"round {round_index}",
                    unit="rollout", disable=not progress)
         works = [_RoundJob(j, planner, rollout, config, str(out)) for j in todo]
-        manifest = _write_round(out / name, identity, planner, done, stems)
+        manifest = _write_round(manifest_path, identity, planner, done, stems)
         for row in map_unordered(_run_round_job, works, config.workers):
             done[file_stem(row["scenario"], row["seed"])] = row
-            manifest = _write_round(out / name, identity, planner, done, stems)
+            manifest = _write_round(manifest_path, identity, planner, done, stems)
             bar.update(1)
         bar.close()
         return manifest

@@ -24,7 +24,7 @@ from chauffeurnet.atomic import read_json_dict, write_json_atomic
 from chauffeurnet.config_checks import require_int, require_number
 from chauffeurnet.data.episode import Episode, EpisodeFormatError
 from chauffeurnet.locking import folder_lock
-from chauffeurnet.parallel import map_unordered, shard_of
+from chauffeurnet.parallel import map_unordered, shard_files, shard_of
 from chauffeurnet.scenario_names import env_id, file_stem
 from chauffeurnet.seeds import TRAINING_SEEDS, require_within
 
@@ -173,9 +173,7 @@ def collect(
     require_int("workers", workers, minimum=1)
     mine = shard_of(jobs, shard, shards)
     out = Path(out_dir)
-    part = f"shard-{shard}-of-{shards}"
-    lock = out if shards == 1 else out / f".{part}"
-    manifest_name = MANIFEST_NAME if shards == 1 else f"manifest.{part}.json"
+    lock, manifest_path = shard_files(out, MANIFEST_NAME, shard, shards)
     with folder_lock(lock, wait=False, purpose="collects episodes"):
         done, unreadable = _episodes_on_disk(out)
         todo = [job for job in mine if _file_name(job) not in done]
@@ -184,10 +182,10 @@ def collect(
         for stats in map_unordered(_collect_one, [(job, str(out)) for job in todo], workers):
             done[stats.file] = asdict(stats)
             unreadable.discard(stats.file)
-            _write_manifest(out / manifest_name, done, unreadable, mine)
+            _write_manifest(manifest_path, done, unreadable, mine)
             bar.update(1)
         bar.close()
-        return _write_manifest(out / manifest_name, done, unreadable, mine)
+        return _write_manifest(manifest_path, done, unreadable, mine)
 
 
 def _file_name(job: EpisodeJob) -> str:

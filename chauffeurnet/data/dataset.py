@@ -54,6 +54,13 @@ def split_episodes(
     return train, val
 
 
+def check_share(share: float) -> None:
+    """``aggregation.share`` (of the training samples drawn from aggregated episodes) must lie
+    in (0, 1)."""
+    if not 0.0 < share < 1.0:
+        raise ValueError(f"aggregation.share must lie in (0, 1), got {share}")
+
+
 def _keep_stationary(name: str, frame: int, fraction: float) -> bool:
     # A hash, not an RNG: the same frames are kept whatever the order the files are read in.
     digest = hashlib.blake2b(f"{name}:{frame}".encode(), digest_size=4).digest()
@@ -105,8 +112,7 @@ class EpisodeDataset(Dataset):
         """The same samples re-weighted so that those of files ``first_other_file``.. (the
         aggregated episodes) make up ``share`` of the index: drawn from them with replacement,
         by ``seed``, to ``share / (1 - share)`` times the number of the others."""
-        if not 0.0 < share < 1.0:
-            raise ValueError(f"aggregation.share must lie in (0, 1), got {share}")
+        check_share(share)
         other = self.index[:, 0] >= first_other_file
         own, extra = self.index[~other], self.index[other]
         if not len(extra):

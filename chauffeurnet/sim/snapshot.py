@@ -106,13 +106,12 @@ def _stable_id(env, obj) -> int:
     given = getattr(obj, "vehicle_id", -1)
     if given is not None and given >= 0:
         return int(given)
-    given = getattr(obj, "chauffeur_id", None)
-    if given is None:
+    if getattr(obj, "chauffeur_id", None) is None:
         u = env.unwrapped
-        given = 1_000_000 + u.__dict__.get("chauffeur_ids_given", 0)
-        u.chauffeur_ids_given = given - 1_000_000 + 1
-        obj.chauffeur_id = given
-    return int(given)
+        count = u.__dict__.get("chauffeur_ids_given", 0)
+        u.chauffeur_ids_given = count + 1
+        obj.chauffeur_id = 1_000_000 + count
+    return int(obj.chauffeur_id)
 
 
 def _kind(obj) -> str:

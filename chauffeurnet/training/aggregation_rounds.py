@@ -20,6 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 from chauffeurnet.atomic import read_json_dict
 from chauffeurnet.config_checks import require_int, require_number
 from chauffeurnet.data.aggregation import ROUND_MANIFEST, AggregationConfig, run_round
+from chauffeurnet.data.dataset import check_share
 from chauffeurnet.evaluation.planners import planner_rollout
 from chauffeurnet.training.checkpoint import load_checkpoint
 from chauffeurnet.training.distributed import Runtime
@@ -56,8 +57,8 @@ def train_with_rounds(cfg: DictConfig, runtime: Runtime,
     """``train(phase_cfg, runtime, aggregated_folders)`` phase by phase, a round between."""
     rounds = int(cfg.aggregation.rounds)
     require_int("aggregation.rounds", rounds, minimum=0)
-    if cfg.aggregation.share is not None:
-        require_number("aggregation.share", cfg.aggregation.share, minimum=1e-9)
+    if cfg.aggregation.share is not None:  # checked before the first phase, not after it
+        check_share(require_number("aggregation.share", cfg.aggregation.share))
     ends = phase_ends(int(cfg.steps), rounds)
     if len(set(ends)) < rounds or (ends and ends[0] < 1):
         raise ValueError(f"steps={cfg.steps} is too few for aggregation.rounds={rounds}: each "
