@@ -47,6 +47,8 @@ aggregation:
   samples_per_fork: 1   # frames from the fork on that are samples (the expert drives N + this - 1)
   share: null           # share of training samples from aggregated episodes; null: as many as
                         # they hold (DAgger's plain union)
+  include: []           # complete rounds (runs' aggregated/round_N) of earlier runs, e.g. of
+                        # the run init_from fine-tunes: they join the training set from step 0
   workers: 1            # rollout processes
   device: cpu           # of the rolled-out planner
 experiment_name: default

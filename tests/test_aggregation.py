@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -206,3 +207,25 @@ def test_a_share_outside_zero_to_one_is_refused_before_any_step(tmp_path):
     with pytest.raises(ValueError, match=r"aggregation\.share must lie in \(0, 1\)"):
         run_training(_m5_cfg(episodes, tmp_path / "run", "aggregation.share=1.0"))
     assert not (tmp_path / "run" / "last.pt").exists()
+
+
+def test_rounds_of_an_earlier_run_join_the_training_set_from_the_first_step(tmp_path, capsys):
+    episodes, earlier = tmp_path / "episodes", tmp_path / "earlier" / "round_0"
+    for seed in range(4):
+        driving_episode(frames=40, seed=seed).save(episodes / f"test_{seed:06d}.npz")
+    for seed in (10, 11):
+        driving_episode(frames=40, seed=seed).save(earlier / f"fork_{seed:06d}.npz")
+    include = f"aggregation.include=[{earlier}]"
+    with pytest.raises(ConfigError, match=r"aggregation\.include: .* no complete round"):
+        run_training(_m5_cfg(episodes, tmp_path / "refused", "aggregation.rounds=0", include))
+    assert not (tmp_path / "refused" / "last.pt").exists()
+    (earlier / ROUND_MANIFEST).write_text(json.dumps({"complete": True}))
+    capsys.readouterr()
+    result = run_training(_m5_cfg(episodes, tmp_path / "run", "aggregation.rounds=0", include,
+                                  "aggregation.share=0.5", "steps=2"))
+    assert result["step"] == 2
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("training set"))
+    samples, episodes_used, from_aggregated, aggregated = map(int, re.findall(r"\d+", line))
+    # share 0.5: the two earlier forks give as many samples as the three training episodes
+    assert (episodes_used, aggregated) == (5, 2)
+    assert from_aggregated == samples - from_aggregated > 0

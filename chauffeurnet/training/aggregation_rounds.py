@@ -18,7 +18,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from chauffeurnet.atomic import read_json_dict
-from chauffeurnet.config_checks import require_int, require_number
+from chauffeurnet.config_checks import ConfigError, require_int, require_number
 from chauffeurnet.data.aggregation import ROUND_MANIFEST, AggregationConfig, run_round
 from chauffeurnet.data.dataset import check_share
 from chauffeurnet.evaluation.planners import planner_rollout
@@ -51,10 +51,24 @@ def aggregation_config(cfg: DictConfig, raster: RasterConfig) -> AggregationConf
         workers=block["workers"], device=block["device"])
 
 
+def included_rounds(cfg: DictConfig) -> list[Path]:
+    """``aggregation.include``: complete rounds of earlier runs (the run this one is fine-tuned
+    from, say), whose episodes join the training set from the first step on."""
+    folders = [Path(folder) for folder in OmegaConf.select(cfg, "aggregation.include",
+                                                           default=None) or []]
+    for folder in folders:
+        if not read_json_dict(folder / ROUND_MANIFEST).get("complete"):
+            raise ConfigError(f"aggregation.include: {folder} holds no complete round "
+                              f"({ROUND_MANIFEST}); name a run's aggregated/round_N folder")
+    return folders
+
+
 def train_with_rounds(cfg: DictConfig, runtime: Runtime,
                       train: Callable[[DictConfig, Runtime, list[Path]], dict[str, Any]]
                       ) -> dict[str, Any]:
-    """``train(phase_cfg, runtime, aggregated_folders)`` phase by phase, a round between."""
+    """``train(phase_cfg, runtime, aggregated_folders)`` phase by phase, a round between; the
+    folders are ``aggregation.include`` and the rounds of this run so far."""
+    include = included_rounds(cfg)
     rounds = int(cfg.aggregation.rounds)
     require_int("aggregation.rounds", rounds, minimum=0)
     if cfg.aggregation.share is not None:  # checked before the first phase, not after it
@@ -72,7 +86,8 @@ def train_with_rounds(cfg: DictConfig, runtime: Runtime,
         if phase > 0:  # the same run, continued
             OmegaConf.update(phase_cfg, "resume", True)
             OmegaConf.update(phase_cfg, "overwrite", False)
-        final = train(phase_cfg, runtime, [round_dir(cfg.out_dir, k) for k in range(phase)])
+        final = train(phase_cfg, runtime,
+                      include + [round_dir(cfg.out_dir, k) for k in range(phase)])
         if phase == rounds or user_stop <= end:
             break
         if runtime.is_main:

@@ -249,6 +249,10 @@ def run_training(cfg: DictConfig) -> dict[str, Any]:
                 from chauffeurnet.training.aggregation_rounds import train_with_rounds
 
                 return train_with_rounds(cfg, runtime, _train)
+            if OmegaConf.select(cfg, "aggregation.include", default=None):
+                from chauffeurnet.training.aggregation_rounds import included_rounds
+
+                return _train(cfg, runtime, included_rounds(cfg))
             return _train(cfg, runtime)
     finally:
         shutdown(runtime)
@@ -277,6 +281,12 @@ def _train(cfg: DictConfig, runtime: Runtime, aggregated: Sequence[Path] = ()
     model = build_model(config["model"], training_heads=bool(heads)).to(device)
     raster = raster_for(config["raster"], model)
     train_set, val_sets = _datasets(cfg, config, raster, aggregated)
+    if runtime.is_main:
+        n_aggregated = sum(len(list_episodes(folder)) for folder in aggregated)
+        from_aggregated = int((train_set.index[:, 0] >= len(train_set.files) - n_aggregated).sum())
+        print(f"training set: {len(train_set.index)} samples from {len(train_set.files)} "
+              f"episodes, {from_aggregated} of them from {n_aggregated} aggregated episodes",
+              flush=True)
     state = _RunState(cfg, config, raster, model, out_dir, runtime)
     return _run_steps(cfg, config, state, train_set, val_sets, heads, precision)
 
