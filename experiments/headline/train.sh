@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# models/chauffeurnet.pt in one command, from the M4 it is fine-tuned from (models/chauffeurnet_m4.pt):
+#   bash experiments/headline/train.sh            (from the repository root, the venv active)
+# 1. the interactive expert data (conf/collect_interactive.yaml, 336 episodes);
+# 2. m5 on it: 3,000 steps from the M4 with one closed-loop aggregation round at step 1,500
+#    (24 rollouts over conf/train.yaml's aggregation mix, a quarter of the samples after it);
+# 3. the export of its planning weights, carrying its evaluation settings (0.6 s look-ahead).
+# Every step resumes where it stopped: rerun the same command after an interruption.
+set -euo pipefail
+PY=${PY:-python}
+BASE=${BASE:-models/chauffeurnet_m4.pt}
+RUN=${RUN:-runs/m5_interactive}
+OUT=${OUT:-models/chauffeurnet.pt}
+
+"$PY" -m chauffeurnet.collect --config-name collect_interactive workers=2
+"$PY" -m chauffeurnet.train experiment=m5 data.dir=data/interactive init_from="$BASE" \
+    out_dir="$RUN" steps=3000 optim.lr=2e-4 optim.warmup_steps=100 ema_decay=0.998 \
+    data.perturbed_imitation_weight=1.0 aggregation.rounds=1 aggregation.rollouts=24 \
+    aggregation.samples_per_fork=2 aggregation.share=0.25 threads=1 precision=bf16 \
+    val_every=500 val_batches=20 snapshot_every=500 \
+    +evaluation.controller.lookahead_time_s=0.6 progress=false resume=true
+"$PY" -m chauffeurnet.training.export "$RUN/last.pt" "$OUT"
