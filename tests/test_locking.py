@@ -37,9 +37,15 @@ def test_a_held_folder_is_refused_without_waiting_and_freed_when_its_holder_dies
 HOLD_WITH_CHILD = """
 import multiprocessing, sys, time
 from chauffeurnet.locking import folder_lock
+def child_main(started):
+    started.set()  # the fork hooks ran before this: the child has closed its copies
+    time.sleep(60)
 with folder_lock(sys.argv[1]):
-    child = multiprocessing.get_context("fork").Process(target=time.sleep, args=(60,))
+    fork = multiprocessing.get_context("fork")
+    started = fork.Event()
+    child = fork.Process(target=child_main, args=(started,))
     child.start()  # as a DataLoader worker is forked from a trainer holding its out_dir
+    started.wait(30)
     print(child.pid, flush=True)
     time.sleep(60)
 """
