@@ -26,9 +26,9 @@ from chauffeurnet.model.roadmask import RoadMaskNet
 from rasterizer.frame import RasterConfig
 from rasterizer.rasterizer import stack_channel_names
 
-TRAINING_HEADS = ("perception", "road_mask")
-# the state-dict prefix of each training-only head's weights
+# the training-only heads and the state-dict prefix of each one's weights
 TRAINING_HEAD_PREFIXES = {"perception": "perception_rnn.", "road_mask": "road_mask_net."}
+TRAINING_HEADS = tuple(TRAINING_HEAD_PREFIXES)
 
 
 def raster_channels(channel_names: Sequence[str]) -> dict[str, int]:

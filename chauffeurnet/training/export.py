@@ -19,7 +19,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from chauffeurnet.model.chauffeurnet import TRAINING_HEAD_PREFIXES, TRAINING_HEADS
+from chauffeurnet.model.chauffeurnet import TRAINING_HEAD_PREFIXES
 from chauffeurnet.training.checkpoint import load_checkpoint, save_checkpoint
 
 _KEPT_FIELDS = ("config", "raster", "step", "best_metric")
@@ -31,7 +31,7 @@ def export_for_planning(source: str | os.PathLike, target: str | os.PathLike,
     state = load_checkpoint(source)
     if evaluation is not None:
         state["config"] = {**state["config"], "evaluation": evaluation}
-    dropped = tuple(TRAINING_HEAD_PREFIXES[head] for head in TRAINING_HEADS)
+    dropped = tuple(TRAINING_HEAD_PREFIXES.values())
     model = {k: v for k, v in state["model"].items() if not k.startswith(dropped)}
     slim = {"model": model, **{k: state[k] for k in _KEPT_FIELDS if k in state},
             "exported_from": os.fspath(source)}

@@ -280,13 +280,7 @@ def _train(cfg: DictConfig, runtime: Runtime, aggregated: Sequence[Path] = ()
     heads = ("perception", "road_mask") if float(cfg.loss.w_env) > 0 else ()
     model = build_model(config["model"], training_heads=bool(heads)).to(device)
     raster = raster_for(config["raster"], model)
-    train_set, val_sets = _datasets(cfg, config, raster, aggregated)
-    if runtime.is_main:
-        n_aggregated = sum(len(list_episodes(folder)) for folder in aggregated)
-        from_aggregated = int((train_set.index[:, 0] >= len(train_set.files) - n_aggregated).sum())
-        print(f"training set: {len(train_set.index)} samples from {len(train_set.files)} "
-              f"episodes, {from_aggregated} of them from {n_aggregated} aggregated episodes",
-              flush=True)
+    train_set, val_sets = _datasets(cfg, config, raster, aggregated, announce=runtime.is_main)
     state = _RunState(cfg, config, raster, model, out_dir, runtime)
     return _run_steps(cfg, config, state, train_set, val_sets, heads, precision)
 
@@ -312,11 +306,12 @@ def _prepare_out_dir(cfg: DictConfig, runtime: Runtime) -> Path:
 
 
 def _datasets(cfg: DictConfig, config: dict[str, Any], raster: RasterConfig,
-              aggregated: Sequence[Path] = ()
+              aggregated: Sequence[Path] = (), announce: bool = False
               ) -> tuple[EpisodeDataset, dict[str, EpisodeDataset]]:
     """The training set and the clean and perturbed validation sets, split by episode. The
     episodes of ``aggregated`` folders join the training set only: validation stays the same
-    expert episodes throughout, comparable across rounds."""
+    expert episodes throughout, comparable across rounds. ``announce``: print the training
+    set's size and its aggregated share."""
     files = list_episodes(cfg.data.dir)
     if len(files) < 2:
         raise FileNotFoundError(
@@ -330,6 +325,11 @@ def _datasets(cfg: DictConfig, config: dict[str, Any], raster: RasterConfig,
     share = OmegaConf.select(cfg, "aggregation.share", default=None)
     if extra and share is not None:
         train_set = train_set.mixed(len(train_files), float(share), cfg.seed)
+    if announce:
+        from_aggregated = int((train_set.index[:, 0] >= len(train_files)).sum())
+        print(f"training set: {len(train_set.index)} samples from {len(train_set.files)} "
+              f"episodes, {from_aggregated} of them from {len(extra)} aggregated episodes",
+              flush=True)
     clean = sample_config(config["data"], perturb_prob=0.0, past_dropout_prob=0.0,
                           rotation_max_deg=0.0)
     val_clean = EpisodeDataset(val_files, raster, clean, cfg.seed + 1)
