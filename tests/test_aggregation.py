@@ -134,6 +134,17 @@ def test_m5_is_m4_with_aggregation_rounds():
     assert (m5.loss, m5.data) == (m4.loss, m4.data)
 
 
+def test_m5_waits_is_m5_keeping_every_standing_frame():
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        m5 = compose("train", overrides=["experiment=m5"])
+        waits = compose("train", overrides=["experiment=m5_waits"])
+    assert m5.data.stationary_keep_fraction < 1.0 and waits.data.stationary_keep_fraction == 1.0
+    assert waits.experiment_name == "m5_waits"
+    assert (waits.loss, waits.aggregation) == (m5.loss, m5.aggregation)
+    assert {**waits.data, "stationary_keep_fraction": None} == \
+        {**m5.data, "stationary_keep_fraction": None}
+
+
 def _m5_cfg(episodes: Path, out_dir: Path, *overrides: str):
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
         return compose("train", overrides=[

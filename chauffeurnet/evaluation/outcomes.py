@@ -84,7 +84,7 @@ class Trace:
 
 def standing_with_free_way_s(trace: Trace) -> float:
     """The longest run of frames (in seconds) standing still with nothing in the way."""
-    stops = _signalled_stops(trace.the_map)
+    stops = signalled_stops(trace.the_map)
     longest = run = 0
     for i in range(len(trace.times_s)):
         if trace.ego[i, 3] < STANDING_SPEED_MPS and _way_is_free(trace, i, stops):
@@ -95,7 +95,7 @@ def standing_with_free_way_s(trace: Trace) -> float:
     return longest * trace.dt_s
 
 
-def _signalled_stops(the_map: MapData) -> list[tuple[np.ndarray, int]]:
+def signalled_stops(the_map: MapData) -> list[tuple[np.ndarray, int]]:
     """(centre [2] world, light index) of each stop line on a map lane that a light controls;
     the map does not move, so this is computed once per trace, not per frame."""
     lane_ids = {lane.lane_id for lane in the_map.lanes}
@@ -110,6 +110,26 @@ def _signalled_stops(the_map: MapData) -> list[tuple[np.ndarray, int]]:
     return stops
 
 
+def held_by_light(
+    pose: np.ndarray,  # [3] world x_m, y_m, heading_rad of the ego
+    light_states: np.ndarray,  # [L] LightState of each map light
+    stops: list[tuple[np.ndarray, int]],  # signalled_stops of the map
+) -> bool:
+    """Whether a stop line whose light is red or yellow lies up to ``LIGHT_AHEAD_M`` ahead of
+    the ego, inside its corridor (standing there is waiting, not being stuck)."""
+    x, y, heading = pose[:3]
+    c, s = np.cos(heading), np.sin(heading)
+    for centre, light in stops:
+        if light_states[light] not in (LightState.RED, LightState.YELLOW):
+            continue
+        rel = centre - [x, y]
+        ahead = c * rel[0] + s * rel[1]
+        side = -s * rel[0] + c * rel[1]
+        if 0 < ahead < LIGHT_AHEAD_M and abs(side) < CORRIDOR_HALF_WIDTH_M:
+            return True
+    return False
+
+
 def _way_is_free(trace: Trace, i: int, stops: list[tuple[np.ndarray, int]]) -> bool:
     x, y, heading = trace.ego[i, :3]
     c, s = np.cos(heading), np.sin(heading)
@@ -120,15 +140,7 @@ def _way_is_free(trace: Trace, i: int, stops: list[tuple[np.ndarray, int]]) -> b
         side = -s * rel[:, 0] + c * rel[:, 1]
         if np.any((ahead > 0) & (ahead < FREE_AHEAD_M) & (np.abs(side) < CORRIDOR_HALF_WIDTH_M)):
             return False
-    for centre, light in stops:
-        if trace.light_states[i, light] not in (LightState.RED, LightState.YELLOW):
-            continue
-        rel = centre - [x, y]
-        ahead = c * rel[0] + s * rel[1]
-        side = -s * rel[0] + c * rel[1]
-        if 0 < ahead < LIGHT_AHEAD_M and abs(side) < CORRIDOR_HALF_WIDTH_M:
-            return False
-    return True
+    return not held_by_light(trace.ego[i, :3], trace.light_states[i], stops)
 
 
 def passed_parked_car(trace: Trace) -> bool:

@@ -17,8 +17,7 @@ the plan, the mean lane offset fell from 0.23 m (0.8 s look-ahead, centre path) 
 (0.4 s, rear path; the expert itself 0.09 m), and a ChauffeurNet M0 recovered in 18 of 20
 episodes instead of 13. It rewards plans whose headings agree with their path: the weaker M4 of
 3,500 steps recovered in 5 instead of 8, since the rear-axle path turns heading noise into
-lateral noise (0.1 rad -> 0.25 m). The earlier setting: ``ControllerConfig(lookahead_time_s=0.8,
-min_lookahead_m=4.0, rear_axle_path=False)``.
+lateral noise (0.1 rad -> 0.25 m).
 """
 
 from __future__ import annotations
@@ -33,7 +32,7 @@ from chauffeurnet.planning.plan import Plan
 @dataclass(frozen=True)
 class ControllerConfig:
     # Look-ahead distance = speed * lookahead_time_s, clipped, beyond half a length. 0.4 s / 3 m
-    # (was 0.8 s / 4 m): tuned on recovery seeds 100..119, disjoint from the evaluation seeds;
+    # against 0.8 s / 4 m: tuned on recovery seeds 100..119, disjoint from the evaluation seeds;
     # see the module docstring.
     lookahead_time_s: float = 0.4
     min_lookahead_m: float = 3.0
