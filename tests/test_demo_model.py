@@ -11,7 +11,7 @@ from tests.helpers import driving_episode
 
 def test_the_demo_model_and_its_curves_are_committed():
     assert COMMITTED_CHECKPOINT.exists()
-    assert COMMITTED_CHECKPOINT.stat().st_size < 20 * 2**20  # the limit for the repo
+    assert COMMITTED_CHECKPOINT.stat().st_size < 20 * 2**20  # small enough to commit
     assert COMMITTED_METRICS.exists()
 
 
