@@ -61,8 +61,21 @@ def check_share(share: float) -> None:
         raise ValueError(f"aggregation.share must lie in (0, 1), got {share}")
 
 
-def _keep_stationary(name: str, frame: int, fraction: float) -> bool:
-    # A hash, not an RNG: the same frames are kept whatever the order the files are read in.
+STANDING_MOTION_M = 0.5  # at most this much motion over the future horizon counts as standing
+
+
+def standing_mask(ego: np.ndarray, future_steps: int, speed_mps: float) -> np.ndarray:
+    """[F - future_steps] bool for an episode's ego track [F, 6]: frame i stands (under
+    ``speed_mps`` now and under ``STANDING_MOTION_M`` from frame i to i + future_steps), the
+    frames the stationary filter thins."""
+    present, future = ego[: len(ego) - future_steps], ego[future_steps:]
+    moved_m = np.linalg.norm(future[:, :2] - present[:, :2], axis=1)
+    return (present[:, 3] < speed_mps) & (moved_m < STANDING_MOTION_M)
+
+
+def keep_stationary(name: str, frame: int, fraction: float) -> bool:
+    """Whether the stationary filter keeps standing frame ``frame`` of episode file ``name``.
+    A hash, not an RNG: the same frames are kept whatever the order the files are read in."""
     digest = hashlib.blake2b(f"{name}:{frame}".encode(), digest_size=4).digest()
     return int.from_bytes(digest, "little") / 2**32 < fraction
 
@@ -88,11 +101,10 @@ class EpisodeDataset(Dataset):
         n = raster.future_steps
         for e, path in enumerate(self.files):
             episode = self._episode(e)
-            ego = episode.ego  # [F, 6]
+            standing = standing_mask(episode.ego, n, sample.stationary_speed_mps)
             for i in range(episode.sample_from_frame, len(episode) - n):
-                moved_m = np.linalg.norm(ego[i + n, :2] - ego[i, :2])
-                standing = ego[i, 3] < sample.stationary_speed_mps and moved_m < 0.5
-                if standing and not _keep_stationary(path.name, i, sample.stationary_keep_fraction):
+                if standing[i] and not keep_stationary(path.name, i,
+                                                       sample.stationary_keep_fraction):
                     continue
                 index.append((e, i))
         self.index = np.array(index, np.int64).reshape(-1, 2)  # [S, 2] (episode, frame)

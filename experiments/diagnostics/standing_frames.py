@@ -3,12 +3,12 @@
     python experiments/diagnostics/standing_frames.py data/interactive [--keep 0.1]
 
 Over every frame a sample can come from (a full future ahead): the frames where the expert
-stands (the filter's test: under ``stationary_speed_mps`` and under 0.5 m of motion over the
-future), how many a thinning to ``--keep`` keeps, and the frames that are as slow but whose
-future moves: the last moments of a wait, which the filter never thins. Among slow frames,
-their share is what a planner learns of how often a wait ends within the horizon: thinned
-(``moving_share_thinned``) and with every standing frame kept (``moving_share_all``). The
-``*_at_light`` columns count the same for frames a red or yellow light holds.
+stands (the filter's own test, ``chauffeurnet.data.dataset.standing_mask``), how many a
+thinning to ``--keep`` keeps, and the frames that are as slow but whose future moves: the last
+moments of a wait, which the filter never thins. Among slow frames, their share is what a
+planner learns of how often a wait ends within the horizon: thinned (``moving_share_thinned``)
+and with every standing frame kept (``moving_share_all``). The ``*_at_light`` columns count the
+same for frames a red or yellow light holds.
 """
 
 from __future__ import annotations
@@ -17,11 +17,10 @@ import argparse
 from collections import Counter
 from pathlib import Path
 
-import numpy as np
-
-from chauffeurnet.data.dataset import SampleConfig, _keep_stationary
+from chauffeurnet.data.dataset import SampleConfig, keep_stationary, standing_mask
 from chauffeurnet.data.episode import Episode
 from chauffeurnet.evaluation.outcomes import held_by_light, signalled_stops
+from rasterizer.frame import RasterConfig
 
 COLUMNS = ("frames", "standing", "kept", "moving", "standing_at_light", "kept_at_light",
            "moving_at_light")
@@ -31,7 +30,8 @@ def share(moving: int, standing: int) -> str:
     return f"{moving / (moving + standing):.2f}" if moving + standing else "-"
 
 
-def standing_frames(folder: Path, keep: float, future_steps: int = 10) -> str:
+def standing_frames(folder: Path, keep: float,
+                    future_steps: int = RasterConfig.preset("cpu").future_steps) -> str:
     slow_mps = SampleConfig().stationary_speed_mps
     counts: dict[str, Counter] = {}
     for path in sorted(folder.glob("*.npz")):
@@ -39,14 +39,15 @@ def standing_frames(folder: Path, keep: float, future_steps: int = 10) -> str:
         stops = signalled_stops(episode.map)
         count = counts.setdefault(path.stem.rsplit("_", 1)[0], Counter())
         ego = episode.ego  # [F, 6]
+        standing = standing_mask(ego, future_steps, slow_mps)
         for i in range(episode.sample_from_frame, len(episode) - future_steps):
             count["frames"] += 1
             if ego[i, 3] >= slow_mps:
                 continue
             at_light = held_by_light(ego[i, :3], episode.light_states[i], stops)
             suffixes = ("", "_at_light") if at_light else ("",)
-            if np.linalg.norm(ego[i + future_steps, :2] - ego[i, :2]) < 0.5:
-                kept = _keep_stationary(path.name, i, keep)
+            if standing[i]:
+                kept = keep_stationary(path.name, i, keep)
                 for suffix in suffixes:
                     count["standing" + suffix] += 1
                     count["kept" + suffix] += kept
