@@ -145,6 +145,17 @@ def test_m5_waits_is_m5_keeping_every_standing_frame():
         {**m5.data, "stationary_keep_fraction": None}
 
 
+def test_m5_lights_is_m5_waits_leaving_out_the_light_releases():
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        waits = compose("train", overrides=["experiment=m5_waits"])
+        lights = compose("train", overrides=["experiment=m5_lights"])
+    assert not waits.data.drop_light_releases and lights.data.drop_light_releases
+    assert lights.experiment_name == "m5_lights"
+    assert (lights.loss, lights.aggregation) == (waits.loss, waits.aggregation)
+    assert {**lights.data, "drop_light_releases": None} == \
+        {**waits.data, "drop_light_releases": None}
+
+
 def _m5_cfg(episodes: Path, out_dir: Path, *overrides: str):
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
         return compose("train", overrides=[

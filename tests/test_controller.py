@@ -78,6 +78,27 @@ def test_speed_follows_a_braking_plan():
     assert state[3] < 0.5 and state[0] < 14.0
 
 
+def test_the_standstill_hold_keeps_a_standing_car_still_under_a_creeping_plan():
+    # A plan to stand as a trained speed head gives it: a few tenths of a m/s, 0.3 m in 2 s.
+    creep = Plan(np.stack([np.linspace(0.03, 0.3, 10), np.zeros(10)], 1), np.zeros(10),
+                 np.full(10, 0.3))
+    go = Plan(np.stack([np.linspace(0.2, 4.0, 10), np.zeros(10)], 1), np.zeros(10),
+              np.linspace(0.5, 3.5, 10))
+
+    def moved_m(config: ControllerConfig, plan: Plan) -> float:
+        controller, state = PurePursuitController(config), np.array([0.0, 0.0, 0.0, 0.0])
+        for _ in range(100):  # 10 s, replanning each tick
+            control = controller.control(plan, state[:3], state[:3], state[3], 0.0, state[3])
+            state = bicycle_step(state, control.steering_rad, control.acceleration_mps2, 0.1)
+            state[3] = max(state[3], 0.0)  # highway-env does not reverse under braking
+        return float(state[0])
+
+    hold = ControllerConfig(stand_hold_motion_m=0.5)
+    assert moved_m(ControllerConfig(), creep) > 1.0  # without it the car creeps along
+    assert moved_m(hold, creep) == 0.0
+    assert moved_m(hold, go) == pytest.approx(moved_m(ControllerConfig(), go))  # not held
+
+
 def test_plan_frame_and_lookahead():
     origin = np.array([10.0, 5.0, np.pi / 2])  # facing north
     np.testing.assert_allclose(to_plan_frame(origin, np.array([10.0, 8.0, np.pi / 2])),

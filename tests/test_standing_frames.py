@@ -23,6 +23,7 @@ def test_a_wait_at_a_red_light_is_counted_standing_until_its_last_moments(tmp_pa
     assert (values["standing"], values["kept"], values["moving"]) == ("15", "15", "10")
     assert (values["standing_at_light"], values["moving_at_light"]) == ("10", "5")
     assert values["moving_share_all"] == "0.40" and values["at_light_all"] == "0.33"
+    assert values["released"] == "19"  # held 0..9 and 20..28, green from 10 and from 30
     thinned = dict(zip(header.split(), standing_frames(tmp_path, keep=0.0).splitlines()[1]
                        .split(), strict=True))
     assert thinned["kept"] == "0" and thinned["moving_share_thinned"] == "1.00"

@@ -18,6 +18,7 @@ import torch
 from torch.utils.data import Dataset
 
 from chauffeurnet.data.episode import Episode
+from chauffeurnet.data.lights import released_by_light_mask, signalled_stops
 from chauffeurnet.data.perturb import PerturbationConfig, drop_past_motion, perturb_scene
 from rasterizer.frame import RasterConfig
 from rasterizer.rasterizer import Rasterizer
@@ -35,6 +36,10 @@ class SampleConfig:
     # next N steps) are thinned to this fraction, as the paper filtered them out.
     stationary_speed_mps: float = 0.5
     stationary_keep_fraction: float = 0.1
+    # Leave out frames that a red or yellow light holds and that it releases (turns green)
+    # within the label horizon (ours; the paper is silent): the input shows no sign of the
+    # change, and their futures teach the planner that a wait at a red light ends any moment.
+    drop_light_releases: bool = False
     perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
 
 
@@ -102,20 +107,28 @@ class EpisodeDataset(Dataset):
         for e, path in enumerate(self.files):
             episode = self._episode(e)
             standing = standing_mask(episode.ego, n, sample.stationary_speed_mps)
+            released = (released_by_light_mask(episode.ego, episode.light_states,
+                                               signalled_stops(episode.map), n)
+                        if sample.drop_light_releases else np.zeros(len(standing), bool))
             for i in range(episode.sample_from_frame, len(episode) - n):
                 if standing[i] and not keep_stationary(path.name, i,
                                                        sample.stationary_keep_fraction):
+                    continue
+                if released[i]:
                     continue
                 index.append((e, i))
         self.index = np.array(index, np.int64).reshape(-1, 2)  # [S, 2] (episode, frame)
 
     def with_sample(self, sample: SampleConfig) -> EpisodeDataset:
         """The same samples, sharing the loaded episodes, augmented as ``sample`` says. Its
-        stationary-filter fields must be this dataset's: they chose the samples."""
-        chosen = (self.sample.stationary_speed_mps, self.sample.stationary_keep_fraction)
-        if (sample.stationary_speed_mps, sample.stationary_keep_fraction) != chosen:
-            raise ValueError("with_sample cannot change the stationary filter: build a new "
-                             "EpisodeDataset")
+        filter fields (stationary thinning, light releases) must be this dataset's: they chose
+        the samples."""
+        def chosen(c: SampleConfig) -> tuple:
+            return c.stationary_speed_mps, c.stationary_keep_fraction, c.drop_light_releases
+
+        if chosen(sample) != chosen(self.sample):
+            raise ValueError("with_sample cannot change which frames are samples (stationary "
+                             "filter, drop_light_releases): build a new EpisodeDataset")
         other = copy.copy(self)
         other.sample, other._rasterizer = sample, None
         return other

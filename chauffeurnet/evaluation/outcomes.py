@@ -26,15 +26,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from chauffeurnet.data.lights import CORRIDOR_HALF_WIDTH_M, held_by_light, signalled_stops
 from chauffeurnet.evaluation.geometry import fit_to_lanes, project_on_polyline
 from chauffeurnet.scenario_names import judged_as
-from rasterizer.scene import LightState, MapData
+from rasterizer.scene import MapData
 
 STANDING_SPEED_MPS = 0.5
 STUCK_STANDING_S = 5.0
 FREE_AHEAD_M = 20.0
-CORRIDOR_HALF_WIDTH_M = 2.5
-LIGHT_AHEAD_M = 25.0
 RECOVERED_LATERAL_M = 0.5
 RECOVERED_HEADING_RAD = 0.1
 RECOVERED_WINDOW_S = 2.0
@@ -93,41 +92,6 @@ def standing_with_free_way_s(trace: Trace) -> float:
         else:
             run = 0
     return longest * trace.dt_s
-
-
-def signalled_stops(the_map: MapData) -> list[tuple[np.ndarray, int]]:
-    """(centre [2] world, light index) of each stop line on a map lane that a light controls;
-    the map does not move, so this is computed once per trace, not per frame."""
-    lane_ids = {lane.lane_id for lane in the_map.lanes}
-    stops = []
-    for stop in the_map.stop_lines:
-        if stop.lane_id not in lane_ids:
-            continue
-        light = next((k for k, light in enumerate(the_map.lights)
-                      if stop.lane_id in light.controlled_lane_ids), None)
-        if light is not None:
-            stops.append((stop.points_m.mean(0), light))
-    return stops
-
-
-def held_by_light(
-    pose: np.ndarray,  # [3] world x_m, y_m, heading_rad of the ego
-    light_states: np.ndarray,  # [L] LightState of each map light
-    stops: list[tuple[np.ndarray, int]],  # signalled_stops of the map
-) -> bool:
-    """Whether a stop line whose light is red or yellow lies up to ``LIGHT_AHEAD_M`` ahead of
-    the ego, inside its corridor (standing there is waiting, not being stuck)."""
-    x, y, heading = pose[:3]
-    c, s = np.cos(heading), np.sin(heading)
-    for centre, light in stops:
-        if light_states[light] not in (LightState.RED, LightState.YELLOW):
-            continue
-        rel = centre - [x, y]
-        ahead = c * rel[0] + s * rel[1]
-        side = -s * rel[0] + c * rel[1]
-        if 0 < ahead < LIGHT_AHEAD_M and abs(side) < CORRIDOR_HALF_WIDTH_M:
-            return True
-    return False
 
 
 def _way_is_free(trace: Trace, i: int, stops: list[tuple[np.ndarray, int]]) -> bool:

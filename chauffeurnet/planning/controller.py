@@ -49,6 +49,12 @@ class ControllerConfig:
     # Which headings move the poses back: "planned" (the plan's predicted headings) or "path"
     # (the tangent of the planned path itself, blind to heading predictions that disagree with it).
     rear_axle_headings: str = "planned"
+    # Standstill hold (ours; 0 turns it off): below stand_hold_speed_mps, a plan whose last
+    # waypoint lies under stand_hold_motion_m away is a plan to stand, and the car is held
+    # still rather than crept along at the speed head's few tenths of a m/s. The training data
+    # calls a frame standing by the same test (chauffeurnet.data.dataset.standing_mask, 0.5 m).
+    stand_hold_motion_m: float = 0.0
+    stand_hold_speed_mps: float = 0.5
 
     def __post_init__(self) -> None:
         if self.rear_axle_headings not in ("planned", "path"):
@@ -162,6 +168,9 @@ class PurePursuitController:
         steering = float(np.clip(steering, -cfg.max_steering_rad, cfg.max_steering_rad))
 
         wanted = planned_speed(plan, elapsed_s + cfg.speed_preview_s, speed_at_plan_mps)
+        if (speed_mps < cfg.stand_hold_speed_mps
+                and np.linalg.norm(plan.waypoints_m[-1]) < cfg.stand_hold_motion_m):
+            wanted = 0.0
         acceleration = (max(wanted, 0.0) - speed_mps) / cfg.speed_time_constant_s
         acceleration = float(np.clip(acceleration, -cfg.max_deceleration_mps2,
                                      cfg.max_acceleration_mps2))

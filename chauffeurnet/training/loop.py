@@ -122,7 +122,8 @@ def loader_context(workers: int) -> multiprocessing.context.BaseContext | None:
 def sample_config(data_cfg: dict[str, Any], **changes: Any) -> SampleConfig:
     fields = {k: data_cfg[k] for k in ("perturb_prob", "perturbed_imitation_weight",
                                        "past_dropout_prob", "rotation_max_deg",
-                                       "stationary_speed_mps", "stationary_keep_fraction")}
+                                       "stationary_speed_mps", "stationary_keep_fraction",
+                                       "drop_light_releases")}
     fields.update(changes)
     return SampleConfig(**fields, perturbation=PerturbationConfig(**data_cfg["perturbation"]))
 

@@ -7,6 +7,7 @@ past_dropout_prob: 0.5
 rotation_max_deg: 25.0
 stationary_speed_mps: 0.5
 stationary_keep_fraction: 0.1
+drop_light_releases: false   # leave out frames whose red light turns green within the horizon
 perturbation:
   max_offset_m: 0.5
   max_heading_rad: 1.0471975511965976   # pi/3

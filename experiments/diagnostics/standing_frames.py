@@ -8,7 +8,8 @@ thinning to ``--keep`` keeps, and the frames that are as slow but whose future m
 moments of a wait, which the filter never thins. Among slow frames, their share is what a
 planner learns of how often a wait ends within the horizon: thinned (``moving_share_thinned``)
 and with every standing frame kept (``moving_share_all``). The ``*_at_light`` columns count the
-same for frames a red or yellow light holds.
+same for frames a red or yellow light holds; ``released`` counts those whose light turns green
+within the horizon, the frames ``data.drop_light_releases`` leaves out.
 """
 
 from __future__ import annotations
@@ -19,11 +20,11 @@ from pathlib import Path
 
 from chauffeurnet.data.dataset import SampleConfig, keep_stationary, standing_mask
 from chauffeurnet.data.episode import Episode
-from chauffeurnet.evaluation.outcomes import held_by_light, signalled_stops
+from chauffeurnet.data.lights import held_by_light, released_by_light_mask, signalled_stops
 from rasterizer.frame import RasterConfig
 
 COLUMNS = ("frames", "standing", "kept", "moving", "standing_at_light", "kept_at_light",
-           "moving_at_light")
+           "moving_at_light", "released")
 
 
 def share(moving: int, standing: int) -> str:
@@ -40,8 +41,10 @@ def standing_frames(folder: Path, keep: float,
         count = counts.setdefault(path.stem.rsplit("_", 1)[0], Counter())
         ego = episode.ego  # [F, 6]
         standing = standing_mask(ego, future_steps, slow_mps)
+        released = released_by_light_mask(ego, episode.light_states, stops, future_steps)
         for i in range(episode.sample_from_frame, len(episode) - future_steps):
             count["frames"] += 1
+            count["released"] += int(released[i])
             if ego[i, 3] >= slow_mps:
                 continue
             at_light = held_by_light(ego[i, :3], episode.light_states[i], stops)
