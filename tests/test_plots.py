@@ -39,6 +39,11 @@ def test_joined_stages_read_as_the_stages_do(tmp_path: Path) -> None:
     assert [int(r["step"]) for r in rows] == [20, 40, 100, 120, 160, 180]
     assert [r["stage"] for r in rows] == ["1", "1", "1", "2", "2", "3"]
     assert starts == read_stages(stages)[1] == [100, 160]
+    # a model fine-tuned once more: its joined CSV and the new stage's keep all four stages
+    more = join_stages([joined, write_metrics(tmp_path / "d.csv", [20])], tmp_path / "more.csv")
+    rows, starts = read_stages([more])
+    assert [r["stage"] for r in rows] == ["1", "1", "1", "2", "2", "3", "4"]
+    assert starts == [100, 160, 180]
 
 
 def test_an_empty_stage_is_named(tmp_path: Path) -> None:

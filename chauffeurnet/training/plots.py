@@ -61,13 +61,16 @@ def read_stages(metrics_csvs: Sequence[str | os.PathLike]) -> tuple[list[dict], 
 
 def join_stages(metrics_csvs: Sequence[str | os.PathLike], out_csv: str | os.PathLike) -> Path:
     """The stages' CSVs as one, steps counted on as read_stages counts them, with a STAGE
-    column."""
+    column; a joined CSV among them keeps its own stages, numbered on."""
     rows: list[dict[str, str]] = []
-    offset = 0
-    for number, path in enumerate(metrics_csvs, start=1):
+    offset, before = 0, 0
+    for path in metrics_csvs:
         stage, _ = read_stages([path])
-        rows += [{**r, "step": str(int(r["step"]) + offset), STAGE: str(number)} for r in stage]
+        own = {label: k for k, label in enumerate(dict.fromkeys(r.get(STAGE) for r in stage))}
+        rows += [{**r, "step": str(int(r["step"]) + offset),
+                  STAGE: str(before + own[r.get(STAGE)] + 1)} for r in stage]
         offset += max(int(r["step"]) for r in stage)
+        before += len(own)
     columns = list(dict.fromkeys(["step", STAGE, *(k for r in rows for k in r)]))
     with atomic_path(out_csv) as tmp, tmp.open("w", newline="") as f:
         writer = csv.DictWriter(f, columns)
