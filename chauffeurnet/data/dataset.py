@@ -38,7 +38,7 @@ class SampleConfig:
     stationary_keep_fraction: float = 0.1
     # Leave out frames that a red or yellow light holds and that it releases (turns green)
     # within the label horizon (ours; the paper is silent): the input shows no sign of the
-    # change, and their futures teach the planner that a wait at a red light ends any moment.
+    # change, so the part of the label after it cannot be foreseen.
     drop_light_releases: bool = False
     perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
 

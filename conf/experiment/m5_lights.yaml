@@ -1,10 +1,11 @@
 # @package _global_
 # m5_waits leaving out the frames whose red light turns green within the label horizon (beyond
 # the paper). At a red light the input shows the light red over the last T_scene = 1 s and
-# nothing of when it will change; the expert moves off the moment it turns green, so the frames
-# of the last 2 s of each wait carry futures that move while the input says red. Kept, they
-# teach the planner that a wait at a red light may end any moment: it creeps towards the line
-# and, after standing long enough, drives over it on red.
+# nothing of when it will change, while the expert moves off the moment it turns green: the
+# last 2 s of each wait carry futures that the input cannot foresee (336 of 37,807 frames of
+# data/interactive). The headline model's last stage (experiments/headline/train.sh); it is
+# evaluated with the controller's standstill hold, which is what stops the creep over red lines
+# (experiments/results/interactive/README.md).
 defaults:
   - m5_waits
 experiment_name: m5_lights
