@@ -103,8 +103,11 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
                   f"![training curves]({curves.relative_to(out_dir)})"]
     lines += ["", "## Closed loop on the paper's scenarios", ""]
     if model_rollout is not None:
-        lines += [f"The model's plans are tracked with a "
-                  f"{model_rollout.controller.lookahead_time_s} s controller look-ahead.", ""]
+        controller = model_rollout.controller
+        hold = (f", held still while it plans under {controller.stand_hold_motion_m} m of motion"
+                if controller.stand_hold_motion_m > 0 else "")
+        lines += [f"The model's plans are tracked with a {controller.lookahead_time_s} s "
+                  f"controller look-ahead{hold}.", ""]
     for label, result in tables:
         lines += [summary_markdown(result.summary, label), ""]
         lines += [f"![{v.stem}]({v.relative_to(out_dir)})"
