@@ -97,6 +97,8 @@ def test_the_standstill_hold_keeps_a_standing_car_still_under_a_creeping_plan():
     assert moved_m(ControllerConfig(), creep) > 1.0  # without it the car creeps along
     assert moved_m(hold, creep) == 0.0
     assert moved_m(hold, go) == pytest.approx(moved_m(ControllerConfig(), go))  # not held
+    with pytest.raises(ValueError, match="stand_hold_motion_m"):
+        ControllerConfig(stand_hold_motion_m=-0.5)
 
 
 def test_plan_frame_and_lookahead():

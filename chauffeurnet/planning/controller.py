@@ -57,6 +57,9 @@ class ControllerConfig:
     stand_hold_speed_mps: float = 0.5
 
     def __post_init__(self) -> None:
+        for name in ("stand_hold_motion_m", "stand_hold_speed_mps"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"ControllerConfig.{name} must be >= 0, got {getattr(self, name)}")
         if self.rear_axle_headings not in ("planned", "path"):
             raise ValueError(f"ControllerConfig.rear_axle_headings must be 'planned' or 'path', "
                              f"got {self.rear_axle_headings!r}")
