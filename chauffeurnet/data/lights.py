@@ -27,6 +27,27 @@ def signalled_stops(the_map: MapData) -> list[tuple[np.ndarray, int]]:
     return stops
 
 
+HOLDING = (LightState.RED, LightState.YELLOW)
+
+
+def lights_ahead(
+    pose: np.ndarray,  # [3] world x_m, y_m, heading_rad of the ego
+    stops: list[tuple[np.ndarray, int]],  # signalled_stops of the map
+) -> list[int]:
+    """The lights of the stop lines up to ``LIGHT_AHEAD_M`` ahead of the ego, inside its
+    corridor, whatever they show."""
+    x, y, heading = pose[:3]
+    c, s = np.cos(heading), np.sin(heading)
+    ahead_lights = []
+    for centre, light in stops:
+        rel = centre - [x, y]
+        ahead = c * rel[0] + s * rel[1]
+        side = -s * rel[0] + c * rel[1]
+        if 0 < ahead < LIGHT_AHEAD_M and abs(side) < CORRIDOR_HALF_WIDTH_M:
+            ahead_lights.append(light)
+    return ahead_lights
+
+
 def held_by_light(
     pose: np.ndarray,  # [3] world x_m, y_m, heading_rad of the ego
     light_states: np.ndarray,  # [L] LightState of each map light
@@ -34,17 +55,7 @@ def held_by_light(
 ) -> bool:
     """Whether a stop line whose light is red or yellow lies up to ``LIGHT_AHEAD_M`` ahead of
     the ego, inside its corridor (standing there is waiting, not being stuck)."""
-    x, y, heading = pose[:3]
-    c, s = np.cos(heading), np.sin(heading)
-    for centre, light in stops:
-        if light_states[light] not in (LightState.RED, LightState.YELLOW):
-            continue
-        rel = centre - [x, y]
-        ahead = c * rel[0] + s * rel[1]
-        side = -s * rel[0] + c * rel[1]
-        if 0 < ahead < LIGHT_AHEAD_M and abs(side) < CORRIDOR_HALF_WIDTH_M:
-            return True
-    return False
+    return bool(np.isin(light_states[lights_ahead(pose, stops)], HOLDING).any())
 
 
 def released_by_light_mask(
@@ -62,7 +73,8 @@ def released_by_light_mask(
     if not stops:
         return released
     for i in range(count):
-        if held_by_light(ego[i, :3], light_states[i], stops):
-            released[i] = any(not held_by_light(ego[i, :3], light_states[j], stops)
-                              for j in range(i + 1, i + future_steps + 1))
+        ahead = lights_ahead(ego[i, :3], stops)
+        # [future_steps + 1] whether those lights hold pose i at frames i .. i + future_steps
+        holding = np.isin(light_states[i: i + future_steps + 1][:, ahead], HOLDING).any(axis=1)
+        released[i] = holding[0] and not holding[1:].all()
     return released
