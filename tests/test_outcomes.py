@@ -72,6 +72,25 @@ def test_waiting_at_a_red_light_is_not_stuck_and_running_it_is_a_violation():
     assert outcome(late) == "stuck"
 
 
+def test_standing_askew_behind_a_queue_or_at_a_red_line_is_not_stuck():
+    """Stopped 12-17 deg askew, the car 13 m ahead in its lane and the red line 10 m ahead lie
+    more than the corridor's half width off its nose: the way is judged along the lane."""
+    n = 40
+    agents = np.full((n, 1, 6), np.nan)
+    agents[:, 0] = [23.0, 0.0, 0.0, 0.0, 5.0, 2.0]
+    queued = trace("slow-car", np.full(n, 10.0), np.zeros(n), agents=agents, kinds=["car"])
+    queued.ego[:, 2] = -0.2
+    assert standing_with_free_way_s(queued) == 0.0 and outcome(queued) == "slow"
+    red = np.full((n, 1), LightState.RED, np.uint8)
+    waiting = trace("signalized-intersection", np.full(n, 140.0), np.zeros(n), lights=red,
+                    arrived=True)
+    waiting.ego[:, 2] = 0.3
+    assert standing_with_free_way_s(waiting) == 0.0 and outcome(waiting) == "pass"
+    free = trace("slow-car", np.full(n, 10.0), np.zeros(n))
+    free.ego[:, 2] = -0.2
+    assert outcome(free) == "stuck"
+
+
 @pytest.mark.parametrize("final_y,expected", [(0.1, "recover"), (1.2, "stuck")])
 def test_recovery_needs_the_lane_centre_at_the_end(final_y, expected):
     n = 50

@@ -11,8 +11,9 @@ Precedence (first that applies): ``error`` (the code raised) > ``collide`` > ``o
   light was red.
 - stuck: the ego stood still (under 0.5 m/s) for 5 s or more in a row while its way was free
   (no road user in its corridor up to 20 m ahead, no red or yellow stop line within 25 m
-  ahead), or it missed the scenario's own goal by the time limit: nudge, not past the parked
-  car; signalized intersection and highway-env's own envs with a destination
+  ahead; the corridor runs along the lane the ego stands in, not along its nose), or it
+  missed the scenario's own goal by the time limit: nudge, not past the parked car;
+  signalized intersection and highway-env's own envs with a destination
   (chauffeurnet.stock_envs), not arrived by the time limit; recovery, not back on a lane
   centre.
 - success: nudge ``pass`` (the ego's rear is past the parked car's front); recovery ``recover``
@@ -84,18 +85,31 @@ class Trace:
 def standing_with_free_way_s(trace: Trace) -> float:
     """The longest run of frames (in seconds) standing still with nothing in the way."""
     stops = signalled_stops(trace.the_map)
+    standing = np.flatnonzero(trace.ego[:, 3] < STANDING_SPEED_MPS)
+    free = np.zeros(len(trace.times_s), bool)
+    if len(standing):
+        corridor_heading = _lane_heading(trace.the_map, trace.ego[standing, :3])
+        for i, heading in zip(standing, corridor_heading):
+            free[i] = _way_is_free(trace, i, heading, stops)
     longest = run = 0
-    for i in range(len(trace.times_s)):
-        if trace.ego[i, 3] < STANDING_SPEED_MPS and _way_is_free(trace, i, stops):
-            run += 1
-            longest = max(longest, run)
-        else:
-            run = 0
+    for is_free in free:
+        run = run + 1 if is_free else 0
+        longest = max(longest, run)
     return longest * trace.dt_s
 
 
-def _way_is_free(trace: Trace, i: int, stops: list[tuple[np.ndarray, int]]) -> bool:
-    x, y, heading = trace.ego[i, :3]
+def _lane_heading(the_map: MapData, poses: np.ndarray) -> np.ndarray:
+    """[P] the heading of the lane each pose [P, 3] stands in (its own where no lane agrees):
+    the way ahead runs along the lane, so a car that stopped a few degrees askew behind a
+    queue or a red line still has them ahead of it."""
+    heading_error = fit_to_lanes(the_map, poses).heading_error_rad
+    return poses[:, 2] - np.nan_to_num(heading_error, nan=0.0)
+
+
+def _way_is_free(
+    trace: Trace, i: int, heading: float, stops: list[tuple[np.ndarray, int]]
+) -> bool:
+    x, y = trace.ego[i, :2]
     c, s = np.cos(heading), np.sin(heading)
     valid = trace.agents_valid[i]
     if valid.any():
@@ -104,7 +118,7 @@ def _way_is_free(trace: Trace, i: int, stops: list[tuple[np.ndarray, int]]) -> b
         side = -s * rel[:, 0] + c * rel[:, 1]
         if np.any((ahead > 0) & (ahead < FREE_AHEAD_M) & (np.abs(side) < CORRIDOR_HALF_WIDTH_M)):
             return False
-    return not held_by_light(trace.ego[i, :3], trace.light_states[i], stops)
+    return not held_by_light(np.array([x, y, heading]), trace.light_states[i], stops)
 
 
 def passed_parked_car(trace: Trace) -> bool:
