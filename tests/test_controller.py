@@ -101,6 +101,31 @@ def test_the_standstill_hold_keeps_a_standing_car_still_under_a_creeping_plan():
         ControllerConfig(stand_hold_motion_m=-0.5)
 
 
+def test_a_stopping_plan_with_heading_jitter_keeps_the_car_straight_beyond_its_end():
+    """A stop 3 m ahead as a trained model plans it: the last waypoints a few cm apart, the
+    planned headings a few hundredths of a radian either side of the lane's (heading 0)."""
+
+    def final_state(config: ControllerConfig) -> np.ndarray:
+        controller, state = PurePursuitController(config), np.array([0.0, 0.0, 0.0, 3.0])
+        for _ in range(40):  # 4 s, replanning each tick
+            remaining = max(0.0, 3.0 - state[0])
+            along = remaining * (1 - np.exp(-np.arange(0, 11) / 2.0))  # bunched at the end
+            speeds = np.diff(along) / 0.2
+            jitter = 0.05 * (-1.0) ** np.arange(10)
+            plan = Plan(np.stack([along[1:], np.zeros(10)], 1), jitter - state[2], speeds)
+            control = controller.control(plan, state[:3], state[:3], state[3], 0.0, state[3])
+            state = bicycle_step(state, control.steering_rad, control.acceleration_mps2, 0.1)
+            state[3] = max(state[3], 0.0)
+        return state
+
+    swung = final_state(ControllerConfig())
+    straight = final_state(ControllerConfig(beyond_plan_end="heading"))
+    assert abs(swung[2]) > 0.1  # the jitter turned the last segment, and the car with it
+    assert abs(straight[2]) < 0.03 and abs(straight[1]) < 0.05 and straight[3] < 0.5
+    with pytest.raises(ValueError, match="beyond_plan_end"):
+        ControllerConfig(beyond_plan_end="tangent")
+
+
 def test_plan_frame_and_lookahead():
     origin = np.array([10.0, 5.0, np.pi / 2])  # facing north
     np.testing.assert_allclose(to_plan_frame(origin, np.array([10.0, 8.0, np.pi / 2])),

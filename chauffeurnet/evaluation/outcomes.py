@@ -89,7 +89,7 @@ def standing_with_free_way_s(trace: Trace) -> float:
     free = np.zeros(len(trace.times_s), bool)
     if len(standing):
         corridor_heading = _lane_heading(trace.the_map, trace.ego[standing, :3])
-        for i, heading in zip(standing, corridor_heading):
+        for i, heading in zip(standing, corridor_heading, strict=True):
             free[i] = _way_is_free(trace, i, heading, stops)
     longest = run = 0
     for is_free in free:

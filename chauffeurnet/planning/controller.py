@@ -49,6 +49,13 @@ class ControllerConfig:
     # Which headings move the poses back: "planned" (the plan's predicted headings) or "path"
     # (the tangent of the planned path itself, blind to heading predictions that disagree with it).
     rear_axle_headings: str = "planned"
+    # Where the look-ahead point goes beyond the plan's end: "segment", along the path's last
+    # segment; "heading" (ours), along the last pose's heading (the one rear_axle_headings
+    # picks). A plan to stop clusters its last waypoints a few cm apart, and their rear-axle
+    # poses, moved back along headings that differ by a few degrees, make that segment point
+    # anywhere (backwards, in traces of stops at red lines): the car swung 10 deg off its lane
+    # in its last metre. The heading of a stopping plan stays close to the lane's.
+    beyond_plan_end: str = "segment"
     # Standstill hold (ours; 0 turns it off): below stand_hold_speed_mps, a plan whose last
     # waypoint lies under stand_hold_motion_m away is a plan to stand, and the car is held
     # still rather than crept along at the speed head's few tenths of a m/s. The training data
@@ -63,6 +70,9 @@ class ControllerConfig:
         if self.rear_axle_headings not in ("planned", "path"):
             raise ValueError(f"ControllerConfig.rear_axle_headings must be 'planned' or 'path', "
                              f"got {self.rear_axle_headings!r}")
+        if self.beyond_plan_end not in ("segment", "heading"):
+            raise ValueError(f"ControllerConfig.beyond_plan_end must be 'segment' or 'heading', "
+                             f"got {self.beyond_plan_end!r}")
 
 
 @dataclass(frozen=True)
@@ -87,19 +97,23 @@ def path_tangent_rad(path: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], tangent])
 
 
+def _path_headings(plan: Plan, headings: str) -> np.ndarray:
+    """Headings [N+1] of the poses of the path that starts at the planning pose: the planned
+    ones, or with ``headings="path"`` the path's own tangent."""
+    if headings == "path":
+        return path_tangent_rad(np.concatenate([np.zeros((1, 2)), plan.waypoints_m], 0))
+    return np.concatenate([[0.0], plan.headings_rad])
+
+
 def _path_with_origin(
     plan: Plan, behind_m: float = 0.0, headings: str = "planned"
 ) -> tuple[np.ndarray, np.ndarray]:
     """The path [N+1, 2] starting at the planning pose, and its arc length [N+1]; with
     ``behind_m``, the path of the point that far behind the centre along each heading (the
-    rear axle's path, for a plan of the centre's poses): the planned headings, or with
-    ``headings="path"`` the path's own tangent."""
+    rear axle's path, for a plan of the centre's poses) of ``_path_headings``."""
     path = np.concatenate([np.zeros((1, 2)), plan.waypoints_m], 0)
     if behind_m:
-        if headings == "path":
-            heading = path_tangent_rad(path)
-        else:
-            heading = np.concatenate([[0.0], plan.headings_rad])
+        heading = _path_headings(plan, headings)
         path = path - behind_m * np.stack([np.cos(heading), np.sin(heading)], 1)
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
     return path, arc
@@ -107,11 +121,12 @@ def _path_with_origin(
 
 def lookahead_point(
     plan: Plan, pose: np.ndarray, distance_m: float, behind_m: float = 0.0,
-    headings: str = "planned",
+    headings: str = "planned", beyond_end: str = "segment",
 ) -> np.ndarray:
     """The point ``distance_m`` ahead along the plan (shifted ``behind_m`` back along its
     headings, see ``_path_with_origin``) from the pose's projection onto it (plan frame [2]);
-    beyond its end the last segment is extended in a straight line."""
+    beyond its end the plan goes on in a straight line, along its last segment or with
+    ``beyond_end="heading"`` along its last pose's heading."""
     path, arc = _path_with_origin(plan, behind_m, headings)
     if arc[-1] < 1e-3:  # a plan to stand still: aim straight ahead, the speed does the rest
         return pose[:2] + distance_m * np.array([np.cos(pose[2]), np.sin(pose[2])])
@@ -125,8 +140,12 @@ def lookahead_point(
     if s_target <= arc[-1]:
         return np.array([np.interp(s_target, arc, path[:, 0]),
                          np.interp(s_target, arc, path[:, 1])])
-    last = next((i for i in range(len(seg) - 1, -1, -1) if seg_len2[i] > 1e-6), len(seg) - 1)
-    direction = seg[last] / np.sqrt(seg_len2[last])
+    if beyond_end == "heading":
+        end_heading = _path_headings(plan, headings)[-1]
+        direction = np.array([np.cos(end_heading), np.sin(end_heading)])
+    else:
+        last = next((i for i in range(len(seg) - 1, -1, -1) if seg_len2[i] > 1e-6), len(seg) - 1)
+        direction = seg[last] / np.sqrt(seg_len2[last])
     return path[-1] + direction * (s_target - arc[-1])
 
 
@@ -163,7 +182,7 @@ class PurePursuitController:
                                    cfg.max_lookahead_m))
         behind_m = half_length_m if cfg.rear_axle_path else 0.0
         target = lookahead_point(plan, np.array([*rear, local[2]]), distance_m + half_length_m,
-                                 behind_m, cfg.rear_axle_headings)
+                                 behind_m, cfg.rear_axle_headings, cfg.beyond_plan_end)
         dx, dy = target - rear
         y_v = -forward[1] * dx + forward[0] * dy
         curvature = 2.0 * y_v / max(dx**2 + dy**2, 1e-6)
