@@ -106,8 +106,10 @@ def run_demo(out_dir: Path, checkpoint: Path | None, episodes: int, workers: int
         controller = model_rollout.controller
         hold = (f", held still while it plans under {controller.stand_hold_motion_m} m of motion"
                 if controller.stand_hold_motion_m > 0 else "")
+        beyond = (", beyond a plan's end along its last heading"
+                  if controller.beyond_plan_end == "heading" else "")
         lines += [f"The model's plans are tracked with a {controller.lookahead_time_s} s "
-                  f"controller look-ahead{hold}.", ""]
+                  f"controller look-ahead{beyond}{hold}.", ""]
     for label, result in tables:
         lines += [summary_markdown(result.summary, label), ""]
         lines += [f"![{v.stem}]({v.relative_to(out_dir)})"

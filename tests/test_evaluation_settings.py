@@ -68,5 +68,6 @@ def test_evaluate_runs_the_committed_models_under_their_own_settings():
     flagged = evaluated_rollout(demo, "+rollout.controller.lookahead_time_s=0.5")
     assert flagged.controller.lookahead_time_s == 0.5
     assert evaluated_rollout(demo).controller.stand_hold_motion_m == 0.5  # its standstill hold
+    assert evaluated_rollout(demo).controller.beyond_plan_end == "heading"
     unheld = evaluated_rollout(demo, "+rollout.controller.stand_hold_motion_m=0")
     assert unheld.controller.stand_hold_motion_m == 0 and unheld.controller.lookahead_time_s == 0.6

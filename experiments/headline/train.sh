@@ -7,8 +7,9 @@
 # 3. m5_lights: 1,500 more steps from m5 on the same data and the same round's forks, with every
 #    standing frame of the expert kept and the frames whose red light turns green within the
 #    label horizon left out (conf/experiment/m5_lights.yaml);
-# 4. the export of its planning weights, carrying its evaluation settings (0.6 s look-ahead and
-#    the controller's standstill hold under 0.5 m of planned motion).
+# 4. the export of its planning weights, carrying its evaluation settings (0.6 s look-ahead, the
+#    controller's standstill hold under 0.5 m of planned motion, and the look-ahead beyond a
+#    plan's end along its last heading).
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
 PY=${PY:-python}
@@ -29,4 +30,5 @@ COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
     steps=1500 optim.lr=1e-4 aggregation.rounds=0 "aggregation.include=[$RUN/aggregated/round_0]" \
     aggregation.share=0.25 "${COMMON[@]}"
 "$PY" -m chauffeurnet.training.export "$LIGHTS/last.pt" "$OUT" \
-    --evaluation '{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5}}'
+    --evaluation '{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
+                   "beyond_plan_end": "heading"}}'
