@@ -4,7 +4,8 @@
 # nothing of when it will change, while the expert moves off the moment it turns green: the
 # last 2 s of each wait carry futures that the input cannot foresee (336 of 37,807 frames of
 # data/interactive). The headline model's last stage (experiments/headline/train.sh); it is
-# evaluated with the controller's standstill hold, which is what stops the creep over red lines
+# evaluated with the controller's standstill hold, which is what stops the creep over red lines,
+# and its look-ahead past a plan's end along the last heading, which keeps stops straight
 # (experiments/results/interactive/README.md).
 defaults:
   - m5_waits
