@@ -107,16 +107,17 @@ def _path_headings(plan: Plan, headings: str) -> np.ndarray:
 
 def _path_with_origin(
     plan: Plan, behind_m: float = 0.0, headings: str = "planned"
-) -> tuple[np.ndarray, np.ndarray]:
-    """The path [N+1, 2] starting at the planning pose, and its arc length [N+1]; with
-    ``behind_m``, the path of the point that far behind the centre along each heading (the
-    rear axle's path, for a plan of the centre's poses) of ``_path_headings``."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The path [N+1, 2] starting at the planning pose, its arc length [N+1] and its poses'
+    headings [N+1] (``_path_headings``); with ``behind_m``, the path of the point that far
+    behind the centre along each heading (the rear axle's path, for a plan of the centre's
+    poses)."""
     path = np.concatenate([np.zeros((1, 2)), plan.waypoints_m], 0)
+    heading = _path_headings(plan, headings)
     if behind_m:
-        heading = _path_headings(plan, headings)
         path = path - behind_m * np.stack([np.cos(heading), np.sin(heading)], 1)
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-    return path, arc
+    return path, arc, heading
 
 
 def lookahead_point(
@@ -127,7 +128,7 @@ def lookahead_point(
     headings, see ``_path_with_origin``) from the pose's projection onto it (plan frame [2]);
     beyond its end the plan goes on in a straight line, along its last segment or with
     ``beyond_end="heading"`` along its last pose's heading."""
-    path, arc = _path_with_origin(plan, behind_m, headings)
+    path, arc, heading = _path_with_origin(plan, behind_m, headings)
     if arc[-1] < 1e-3:  # a plan to stand still: aim straight ahead, the speed does the rest
         return pose[:2] + distance_m * np.array([np.cos(pose[2]), np.sin(pose[2])])
     # Project the pose onto the polyline: nearest point over all segments.
@@ -141,8 +142,7 @@ def lookahead_point(
         return np.array([np.interp(s_target, arc, path[:, 0]),
                          np.interp(s_target, arc, path[:, 1])])
     if beyond_end == "heading":
-        end_heading = _path_headings(plan, headings)[-1]
-        direction = np.array([np.cos(end_heading), np.sin(end_heading)])
+        direction = np.array([np.cos(heading[-1]), np.sin(heading[-1])])
     else:
         last = next((i for i in range(len(seg) - 1, -1, -1) if seg_len2[i] > 1e-6), len(seg) - 1)
         direction = seg[last] / np.sqrt(seg_len2[last])
