@@ -40,7 +40,7 @@ def _cell(text: str) -> Any:
     return text
 
 
-def _read_rows(path: Path) -> list[dict[str, Any]]:
+def read_rows(path: Path) -> list[dict[str, Any]]:
     # An empty cell is a column the row did not have (an error row has no metrics); dropping it
     # gives the merged file the columns, in the order, of one run's.
     with path.open(newline="") as f:
@@ -129,7 +129,7 @@ def merge(root: str | os.PathLike, out_dir: str | os.PathLike | None = None) -> 
     for folder, record in parts:
         expected = record_keys(record)
         # A shard beyond the suite's job count ran nothing and wrote no episodes.csv.
-        mine = _read_rows(folder / "episodes.csv") if expected else []
+        mine = read_rows(folder / "episodes.csv") if expected else []
         keys = [(r["scenario"], r["seed"]) for r in mine]
         if sorted(keys) != sorted(expected):
             raise MergeError(f"{folder}: episodes.csv holds {len(keys)} rows, not the "
