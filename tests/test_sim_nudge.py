@@ -106,3 +106,25 @@ def test_route_stays_on_our_road_in_the_overtaking_lane() -> None:
     assert ego.lane_index == ("u0", "u1", 0)
     route_m = read_route(env.unwrapped)
     assert np.all(np.diff(route_m[:, 0]) > -1e-6)  # never turns back onto the oncoming lane
+
+
+def test_an_expert_with_limited_sight_passes_for_oncoming_cars_it_cannot_see() -> None:
+    """``expert_sight_m``: oncoming cars further ahead than that do not hold the pass back."""
+    decisions = {}
+    for sight_m in (None, 64.0):
+        env = gym.make("chauffeurnet/nudge-two-oncoming-v0", config={"expert_sight_m": sight_m})
+        env.reset(seed=0)
+        ego, road = env.unwrapped.vehicle, env.unwrapped.road
+        passing = ("u0", "u1", 0)  # our left lane, on the oncoming one
+        lane = road.network.get_lane(passing)
+        s_ego_m = lane.local_coordinates(ego.position)[0]
+        first, second = _oncoming(env)
+        for car, ahead_m in ((first, 90.0), (second, 150.0)):
+            car.position = lane.position(s_ego_m + ahead_m, 0.0)
+        clear_far = ego._oncoming_clear(passing, 20.0, ego.ONCOMING_MARGIN_M)
+        first.position = lane.position(s_ego_m + 50.0, 0.0)
+        clear_near = ego._oncoming_clear(passing, 20.0, ego.ONCOMING_MARGIN_M)
+        decisions[sight_m] = (clear_far, clear_near)
+    assert decisions == {None: (False, False), 64.0: (True, False)}
+    with pytest.raises(ValueError, match="'expert_sight_m'"):
+        gym.make(NUDGE, config={"expert_sight_m": -1.0}).reset(seed=0)

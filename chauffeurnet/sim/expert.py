@@ -72,6 +72,11 @@ class EgoVehicle(TrafficVehicle):
     MAX_COMMAND_STEERING_RAD = np.pi / 3
     MAX_COMMAND_ACC_MPS2 = 6.0
 
+    # How far ahead the pass decisions look for oncoming road users [m]; None: the whole road.
+    # The planner's raster shows 64 m ahead while a pass needs 100-125 m clear: an expert that
+    # sees only as far (scenario config ``expert_sight_m``) waits and aborts for what the
+    # planner can see.
+    oncoming_sight_m: float | None = None
     # Our scenarios' limits already fit their curves; highway-env's own roads carry 20 m/s on
     # 20 m radii, so in those the expert also keeps curves within this (chauffeurnet.sim.stock)
     curve_lateral_acc_mps2: float | None = None
@@ -239,7 +244,8 @@ class EgoVehicle(TrafficVehicle):
         """Every oncoming road user on ``lane_index`` is further ahead than the pass needs:
         the pass, to ``PASS_BEYOND_M`` past the obstacle's front ``obstacle_end_m`` ahead,
         at ``PASS_ACC_MPS2`` from the current speed (at least the creep speed), plus what
-        the oncoming user covers meanwhile, plus ``margin_m``."""
+        the oncoming user covers meanwhile, plus ``margin_m``; those beyond
+        ``oncoming_sight_m`` are not seen."""
         pass_m = obstacle_end_m + self.PASS_BEYOND_M
         v0_mps = max(self.speed, self.CREEP_SPEED_MPS)
         a_mps2 = self.PASS_ACC_MPS2
@@ -252,6 +258,8 @@ class EgoVehicle(TrafficVehicle):
             s_other_m, lateral_m = lane.local_coordinates(other.position)
             if s_other_m < s_m - self.LENGTH or not lane.on_lane(
                     other.position, s_other_m, lateral_m, margin=1):
+                continue
+            if self.oncoming_sight_m is not None and s_other_m - s_m > self.oncoming_sight_m:
                 continue
             if s_other_m - s_m < pass_m + max(other.speed, 0.0) * pass_s + margin_m:
                 return False

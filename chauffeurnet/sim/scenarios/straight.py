@@ -97,7 +97,10 @@ class NudgeEnv(ChauffeurEnv):
                        "oncoming_probabilities": [0.75, 0.5],
                        "oncoming_meet_s": [-2.0, 10.0],
                        "oncoming_speed_mps": [9.0, 13.0],
-                       "oncoming_spacing_m": [30.0, 80.0]})
+                       "oncoming_spacing_m": [30.0, 80.0],
+                       # how far ahead the expert's pass decisions see oncoming cars [m]
+                       # (EgoVehicle.oncoming_sight_m); None: the whole street
+                       "expert_sight_m": None})
         return config
 
     def _street(self) -> str:
@@ -131,6 +134,11 @@ class NudgeEnv(ChauffeurEnv):
         start_m = 30.0
         ego_lane = ("u0", "u1", 1)
         self._add_ego(ego_lane, start_m, speed_mps, "u1")
+        sight_m = self.config["expert_sight_m"]
+        if sight_m is not None and not (isinstance(sight_m, int | float) and sight_m > 0):
+            raise ValueError(f"nudge: config 'expert_sight_m' must be a positive number of "
+                             f"metres or None, not {sight_m!r}")
+        self.vehicle.oncoming_sight_m = sight_m
         lane = self.road.network.get_lane(ego_lane)
         # With an event delay the parked car is as far ahead as the ego gets by then.
         delay_s = self.config["event_delay_s"]
