@@ -86,6 +86,10 @@ def test_a_planner_file_other_than_the_evaluated_one_is_refused(evaluation, tmp_
         rejudge(folder)
     with pytest.raises(RejudgeError, match=r"planner .*gone.pt' does not exist"):
         rejudge(folder, planner=str(tmp_path / "gone.pt"))
+    record.update(planner=f"bc:{other}")  # a clone: its file is hashed, not the spec
+    record_path.write_text(json.dumps(record))
+    with pytest.raises(RejudgeError, match=r"evaluation.json: planner .*model.pt is not the file"):
+        rejudge(folder)
 
 
 def test_a_folder_without_a_record_is_refused_naming_it(evaluation, tmp_path):

@@ -19,7 +19,7 @@ from typing import Any
 from chauffeurnet.atomic import file_sha256, write_json_atomic, write_text_atomic
 from chauffeurnet.evaluation.merge import read_rows
 from chauffeurnet.evaluation.parts import PART_RECORD, record_keys
-from chauffeurnet.evaluation.planners import EXPERT
+from chauffeurnet.evaluation.planners import BC_PREFIX, EXPERT, bc_checkpoint
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import (
     SuiteJob,
@@ -86,16 +86,19 @@ def _rollout(record: dict[str, Any]) -> RolloutConfig:
 
 
 def _planner_file(record: dict[str, Any], record_path: Path, planner: str | None) -> str:
-    """The planner to drive with: ``planner`` when given, else the recorded path; its bytes
-    must be those the record hashed."""
+    """The planner spec to drive with: ``planner`` when given (a file, or ``bc:FILE`` for a
+    clone), else the recorded one; its file's bytes must be those the record hashed."""
     chosen = planner or record["planner"]
     if record["planner"] in (EXPERT, "constant-velocity"):
         return record["planner"]
-    if not Path(chosen).exists():
-        raise RejudgeError(f"{record_path}: planner {chosen!r} does not exist; pass the file "
+    if record["planner"].startswith(BC_PREFIX) and not chosen.startswith(BC_PREFIX):
+        chosen = BC_PREFIX + chosen  # the clone's file, given bare
+    path = bc_checkpoint(chosen) or Path(chosen)
+    if not path.exists():
+        raise RejudgeError(f"{record_path}: planner {str(path)!r} does not exist; pass the file "
                            "it names as planner (its bytes are checked)")
-    if file_sha256(Path(chosen)) != record["planner_sha256"]:
-        raise RejudgeError(f"{record_path}: planner {chosen} is not the file it evaluated "
+    if file_sha256(path) != record["planner_sha256"]:
+        raise RejudgeError(f"{record_path}: planner {path} is not the file it evaluated "
                            f"(sha256 {record['planner_sha256']})")
     return chosen
 
