@@ -18,8 +18,14 @@ from typing import Any
 
 from chauffeurnet.atomic import file_sha256, write_json_atomic, write_text_atomic
 from chauffeurnet.evaluation.merge import read_rows
-from chauffeurnet.evaluation.parts import PART_RECORD, record_keys
-from chauffeurnet.evaluation.planners import BC_PREFIX, EXPERT, bc_checkpoint
+from chauffeurnet.evaluation.parts import (
+    PART_RECORD,
+    RECORD_FIELDS,
+    planner_file,
+    record_keys,
+    record_rollout,
+)
+from chauffeurnet.evaluation.planners import BC_PREFIX
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import (
     SuiteJob,
@@ -29,18 +35,12 @@ from chauffeurnet.evaluation.suite import (
     write_csv,
 )
 from chauffeurnet.parallel import map_unordered
-from chauffeurnet.planning.controller import ControllerConfig
 
 REJUDGED = "rejudged.json"  # beside episodes.csv: which episodes were judged again, and how
 # A drive is the recorded one when these agree: progress along the route to this many metres,
 # the closed-loop time to this many seconds.
 PROGRESS_TOLERANCE_M = 1e-6
 TIME_TOLERANCE_S = 1e-6
-
-
-# What a record must hold to drive its episodes again (chauffeurnet.evaluation.parts).
-RECORD_FIELDS = ("planner", "planner_sha256", "rollout", "compare_to_expert", "scenarios",
-                 "episodes", "seed_offset", "shard", "shards")
 
 
 class RejudgeError(ValueError):
@@ -79,21 +79,15 @@ def _records(folder: Path) -> list[tuple[Path, dict[str, Any]]]:
     return records
 
 
-def _rollout(record: dict[str, Any]) -> RolloutConfig:
-    settings = dict(record["rollout"])
-    controller = ControllerConfig(**settings.pop("controller"))
-    return RolloutConfig(**settings, controller=controller)
-
-
-def _planner_file(record: dict[str, Any], record_path: Path, planner: str | None) -> str:
+def _planner_spec(record: dict[str, Any], record_path: Path, planner: str | None) -> str:
     """The planner spec to drive with: ``planner`` when given (a file, or ``bc:FILE`` for a
     clone), else the recorded one; its file's bytes must be those the record hashed."""
     chosen = planner or record["planner"]
-    if record["planner"] in (EXPERT, "constant-velocity"):
+    if planner_file(record["planner"]) is None:
         return record["planner"]
     if record["planner"].startswith(BC_PREFIX) and not chosen.startswith(BC_PREFIX):
         chosen = BC_PREFIX + chosen  # the clone's file, given bare
-    path = bc_checkpoint(chosen) or Path(chosen)
+    path = planner_file(chosen)
     if not path.exists():
         raise RejudgeError(f"{record_path}: planner {str(path)!r} does not exist; pass the file "
                            "it names as planner (its bytes are checked)")
@@ -131,6 +125,8 @@ def rejudge(folder: str | os.PathLike, outcomes: list[str] | None = None,
     for path, record in _records(folder):
         for key in record_keys(record):
             settings[key] = (path, record)
+    # Per record that drives a picked episode: its planner (the file checked once) and rollout.
+    driven: dict[Path, tuple[str, RolloutConfig]] = {}
     picked = [n for n, row in enumerate(rows)
               if (outcomes is None or row["outcome"] in outcomes)
               and (scenarios is None or row["scenario"] in scenarios)]
@@ -145,9 +141,11 @@ def rejudge(folder: str | os.PathLike, outcomes: list[str] | None = None,
             raise RejudgeError(f"{folder / 'episodes.csv'}: scenario {key[0]} seed {key[1]} "
                                "ended in error: evaluate it again instead")
         path, record = settings[key]
+        if path not in driven:
+            driven[path] = (_planner_spec(record, path, planner), record_rollout(record))
+        spec, rollout = driven[path]
         expert_m = _expert_progress_m(row)
-        jobs.append(SuiteJob(key[0], key[1], _planner_file(record, path, planner),
-                             _rollout(record), None,
+        jobs.append(SuiteJob(key[0], key[1], spec, rollout, None,
                              compare_to_expert=bool(record["compare_to_expert"])
                              and expert_m is None, expert_progress_m=expert_m))
     index = {(rows[n]["scenario"], rows[n]["seed"]): n for n in picked}
