@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -39,42 +40,63 @@ def local_xy(points_xy: np.ndarray, origin: np.ndarray) -> np.ndarray:
     return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], -1)
 
 
-def fork_label(episode: Episode, horizon: int, view_ahead_m: float, near_m: float,
+def view_ahead_m(raster: RasterConfig) -> float:
+    """How far ahead of the ego the raster shows: the rows above it."""
+    return raster.ego_pixel[1] * raster.pixel_size_m
+
+
+@dataclass(frozen=True)
+class ParkedCarScene:
+    """Frame ``i`` of a street with a parked car, along the episode's first pose."""
+
+    lateral_m: float  # the ego's offset left of where it started
+    oncoming_ahead_m: float  # the nearest road user driving towards it, ahead; inf if none
+    parked_room_m: float  # bumper to bumper to the parked car ahead, negative once alongside
+    parked_past: bool  # the ego's rear is beyond the parked car's front
+
+    @classmethod
+    def at(cls, episode: Episode, i: int) -> ParkedCarScene:
+        ego, agents, valid = episode.ego, episode.agents, episode.agents_valid
+        origin = ego[0, :3]
+        x_m, y_m = local_xy(ego[i, :2], origin)
+        ahead = local_xy(agents[i, :, :2], origin)[:, 0] - x_m  # [A]
+        towards = valid[i] & (np.cos(agents[i, :, 2] - ego[i, 2]) < -0.5) & (ahead > -ego[i, 4])
+        parked = episode.agent_kinds.index("parked")
+        half_lengths_m = (ego[i, 4] + agents[i, parked, 4]) / 2
+        return cls(float(y_m), float(ahead[towards].min()) if towards.any() else np.inf,
+                   float(ahead[parked] - half_lengths_m), bool(ahead[parked] < -half_lengths_m))
+
+
+def fork_label(episode: Episode, horizon: int, view_m: float, near_m: float,
                min_out_m: float, max_out_m: float) -> tuple[str, str, str] | None:
     """(oncoming, where, move) of one fork, or None when the ego is not pulling out there."""
     if "parked" not in episode.agent_kinds:
         return None
-    ego, agents, valid = episode.ego, episode.agents, episode.agents_valid
-    origin, i = ego[0, :3], episode.sample_from_frame
-    out_m = local_xy(ego[i, :2], origin)[1]
-    if not min_out_m <= out_m <= max_out_m:
+    i = episode.sample_from_frame
+    scene = ParkedCarScene.at(episode, i)
+    if not min_out_m <= scene.lateral_m <= max_out_m:
         return None
-    moved_m = local_xy(ego[min(i + horizon, len(ego) - 1), :2], origin)[1] - out_m
+    later = ParkedCarScene.at(episode, min(i + horizon, len(episode.ego) - 1))
+    moved_m = later.lateral_m - scene.lateral_m
     move = MOVES[0] if moved_m < -MOVE_M else MOVES[2] if moved_m > MOVE_M else MOVES[1]
-    ahead = local_xy(agents[i, :, :2], origin)[:, 0] - local_xy(ego[i, :2], origin)[0]  # [A]
-    towards = valid[i] & (np.cos(agents[i, :, 2] - ego[i, 2]) < -0.5) & (ahead > -ego[i, 4])
-    nearest_m = float(ahead[towards].min()) if towards.any() else np.inf
-    oncoming = (f"none within {view_ahead_m:.0f} m" if nearest_m > view_ahead_m
-                else f"{near_m:.0f}-{view_ahead_m:.0f} m" if nearest_m > near_m
+    nearest_m = scene.oncoming_ahead_m
+    oncoming = (f"none within {view_m:.0f} m" if nearest_m > view_m
+                else f"{near_m:.0f}-{view_m:.0f} m" if nearest_m > near_m
                 else f"under {near_m:.0f} m")
-    parked = episode.agent_kinds.index("parked")
-    half_lengths_m = (ego[i, 4] + agents[i, parked, 4]) / 2
-    room_m = ahead[parked] - half_lengths_m  # bumper to bumper, negative once alongside
-    where = ("behind, room to abort" if room_m >= EgoVehicle.ABORT_ROOM_M
-             else "past it" if ahead[parked] < -half_lengths_m else "close or beside")
+    where = ("behind, room to abort" if scene.parked_room_m >= EgoVehicle.ABORT_ROOM_M
+             else "past it" if scene.parked_past else "close or beside")
     return oncoming, where, move
 
 
 def fork_labels(round_dir: Path, near_m: float = 20.0, min_out_m: float = 0.8,
                 max_out_m: float = 3.2) -> str:
     raster = RasterConfig.preset("cpu")
-    view_ahead_m = raster.ego_pixel[1] * raster.pixel_size_m  # rows above the ego
     manifest = json.loads((round_dir / ROUND_MANIFEST).read_text())
     counts: dict[tuple[str, str, str], Counter] = {}
     for rollout in manifest["rollouts"]:
         for name in rollout["files"]:
             label = fork_label(Episode.load(round_dir / name), raster.future_steps,
-                               view_ahead_m, near_m, min_out_m, max_out_m)
+                               view_ahead_m(raster), near_m, min_out_m, max_out_m)
             if label is not None:
                 counts.setdefault((rollout["scenario"], *label[:2]), Counter())[label[2]] += 1
     lines = ["scenario oncoming_ahead ego " + " ".join(m.replace(" ", "_") for m in MOVES)]

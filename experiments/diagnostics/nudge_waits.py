@@ -20,7 +20,7 @@ import numpy as np
 
 from chauffeurnet.data.episode import Episode
 from chauffeurnet.sim.expert import EgoVehicle
-from experiments.diagnostics.fork_labels import local_xy
+from experiments.diagnostics.fork_labels import ParkedCarScene, view_ahead_m
 from rasterizer.frame import RasterConfig
 
 IN_LANE_M = 0.3  # at most this far left of its starting line: still in its lane
@@ -29,30 +29,24 @@ PULLED_OUT_M = 0.5  # this far left of it at the horizon's end: pulling out
 
 def nudge_waits(folder: Path) -> str:
     raster = RasterConfig.preset("cpu")
-    view_ahead_m = raster.ego_pixel[1] * raster.pixel_size_m
-    horizon = raster.future_steps
+    view_m, horizon = view_ahead_m(raster), raster.future_steps
     counts: dict[tuple[str, str], Counter] = {}
     for path in sorted(folder.glob("*.npz")):
         episode = Episode.load(path)
         if "parked" not in episode.agent_kinds:
             continue
-        parked = episode.agent_kinds.index("parked")
-        ego, agents, valid = episode.ego, episode.agents, episode.agents_valid
-        origin = ego[0, :3]
-        for i in range(episode.sample_from_frame, len(ego) - horizon):
-            x_m, y_m = local_xy(ego[i, :2], origin)
-            ahead = local_xy(agents[i, :, :2], origin)[:, 0] - x_m  # [A]
-            room_m = ahead[parked] - (ego[i, 4] + agents[i, parked, 4]) / 2
-            if abs(y_m) > IN_LANE_M or not 0 < room_m < EgoVehicle.PULL_OUT_GAP_M:
+        for i in range(episode.sample_from_frame, len(episode.ego) - horizon):
+            scene = ParkedCarScene.at(episode, i)
+            if (abs(scene.lateral_m) > IN_LANE_M
+                    or not 0 < scene.parked_room_m < EgoVehicle.PULL_OUT_GAP_M):
                 continue
-            towards = valid[i] & (np.cos(agents[i, :, 2] - ego[i, 2]) < -0.5) & (ahead > -ego[i, 4])
-            nearest_m = float(ahead[towards].min()) if towards.any() else np.inf
-            view = ("in view" if nearest_m <= view_ahead_m else
+            nearest_m = scene.oncoming_ahead_m
+            view = ("in view" if nearest_m <= view_m else
                     "beyond view" if np.isfinite(nearest_m) else "none")
-            goes = local_xy(ego[i + horizon, :2], origin)[1] > PULLED_OUT_M
+            goes = ParkedCarScene.at(episode, i + horizon).lateral_m > PULLED_OUT_M
             scenario = path.stem.rsplit("_", 1)[0]
             counts.setdefault((scenario, view), Counter())["pulls out" if goes else "waits"] += 1
-    lines = [f"scenario oncoming_ahead(view {view_ahead_m:.0f} m) waits pulls_out"]
+    lines = [f"scenario oncoming_ahead(view {view_m:.0f} m) waits pulls_out"]
     for (scenario, view), moves in sorted(counts.items()):
         lines.append(f"{scenario} | {view} | {moves['waits']} {moves['pulls out']}")
     return "\n".join(lines) + "\n"
