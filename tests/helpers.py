@@ -5,7 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from chauffeurnet.data.episode import Episode, Frame
+from chauffeurnet.evaluation.rollout import RolloutConfig
 from rasterizer.scene import Lane, LightState, LineKind, MapData, StopLine, TrafficLight
+
+# Short closed-loop episodes: 4 s after the 8 s warm-up.
+SHORT_ROLLOUT = RolloutConfig(env_config={"duration_s": 12.0})
 
 
 def straight_map(lanes: int = 2, length_m: float = 200.0, width_m: float = 4.0) -> MapData:

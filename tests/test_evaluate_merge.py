@@ -13,22 +13,12 @@ from chauffeurnet.evaluation import suite
 from chauffeurnet.evaluation.merge import MergeError, merge
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.evaluation.suite import evaluate
+from tests.helpers import SHORT_ROLLOUT
 
 REPO = Path(__file__).resolve().parents[1]
 CONF = REPO / "conf"
-# Short episodes: 4 s of closed loop after the 8 s warm-up.
-SHORT = RolloutConfig(env_config={"duration_s": 12.0})
 TINY = ["planner=constant-velocity", "videos=0", "compare_to_expert=false", "workers=1",
         "progress=false", "+rollout.env_config.duration_s=12.0"]
-
-
-@pytest.fixture(scope="module")
-def single_run(tmp_path_factory) -> Path:
-    """The whole suite (nudge and slow car, seeds 0 and 1) in one run."""
-    out = tmp_path_factory.mktemp("single")
-    evaluate("constant-velocity", ["nudge", "slow-car"], 2, out, videos=0,
-             compare_to_expert=False, progress=False, rollout=SHORT)
-    return out
 
 
 def sweep(root: Path, *overrides: str) -> None:
@@ -51,7 +41,8 @@ def assert_same_evaluation(merged: Path, single: Path) -> None:
     assert (merged / "summary.md").read_text() == (single / "summary.md").read_text()
 
 
-def test_sharded_sweep_on_the_local_launcher_merges_into_the_single_run(single_run, tmp_path):
+def test_sharded_sweep_on_the_local_launcher_merges_into_the_single_run(short_evaluation,
+                                                                        tmp_path):
     root = tmp_path / "sweep"
     sweep(root, "scenarios=[nudge,slow-car]", "episodes=2", "shards=3", "shard=0,1,2",
           "hydra/launcher=local")
@@ -59,19 +50,19 @@ def test_sharded_sweep_on_the_local_launcher_merges_into_the_single_run(single_r
     result = merge(root)
     assert [(r["scenario"], r["seed"]) for r in result.rows] == [
         ("nudge", 0), ("nudge", 1), ("slow-car", 0), ("slow-car", 1)]
-    assert_same_evaluation(root, single_run)
+    assert_same_evaluation(root, short_evaluation)
 
     shutil.rmtree(root / "1")
     with pytest.raises(MergeError, match=r"shard\(s\) \[1\] of 3"):
         merge(root, tmp_path / "elsewhere")
 
 
-def test_scenarios_and_seed_ranges_swept_by_hand_merge_into_the_single_run(single_run,
+def test_scenarios_and_seed_ranges_swept_by_hand_merge_into_the_single_run(short_evaluation,
                                                                             tmp_path):
     root = tmp_path / "sweep"
     sweep(root, "scenarios=[nudge],[slow-car]", "seed_offset=0,1", "episodes=1")
     merge(root, tmp_path / "merged")
-    assert_same_evaluation(tmp_path / "merged", single_run)
+    assert_same_evaluation(tmp_path / "merged", short_evaluation)
 
     shutil.rmtree(root / "3")  # the last job: slow car, seed 1
     with pytest.raises(MergeError, match=r"slow-car lacks seed\(s\) 1 of 0\.\.1"):
@@ -99,7 +90,7 @@ def fake_rollouts(monkeypatch):
 
 
 def part(out: Path, planner: str = "constant-velocity", seed_offset: int = 0, shard: int = 0,
-         shards: int = 1, rollout: RolloutConfig = SHORT) -> None:
+         shards: int = 1, rollout: RolloutConfig = SHORT_ROLLOUT) -> None:
     evaluate(planner, ["nudge"], 4, out, seed_offset, videos=0, compare_to_expert=False,
              rollout=rollout, progress=False, shard=shard, shards=shards)
 

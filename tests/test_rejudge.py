@@ -13,21 +13,8 @@ from pathlib import Path
 import pytest
 
 from chauffeurnet.evaluation.rejudge import REJUDGED, RejudgeError, rejudge
-from chauffeurnet.evaluation.rollout import RolloutConfig
-from chauffeurnet.evaluation.suite import evaluate
 
 REPO = Path(__file__).resolve().parents[1]
-SHORT = RolloutConfig(env_config={"duration_s": 12.0})  # 4 s of closed loop after the warm-up
-
-
-@pytest.fixture(scope="module")
-def evaluation(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("evaluation")
-    evaluate("constant-velocity", ["nudge", "slow-car"], 2, out, videos=0,
-             compare_to_expert=False, progress=False, rollout=SHORT)
-    return out
-
-
 def rows_of(path: Path) -> list[dict[str, str]]:
     with path.open(newline="") as f:  # without the seconds spent, which differ run to run
         return [{k: v for k, v in r.items() if not k.startswith("wall_")}
@@ -48,9 +35,9 @@ def relabel(folder: Path, seed: int, **cells: str) -> None:
         writer.writerows(rows)
 
 
-def test_an_old_verdict_is_judged_again_and_the_rest_is_kept(evaluation, tmp_path):
-    folder = shutil.copytree(evaluation, tmp_path / "record")
-    original = rows_of(evaluation / "episodes.csv")
+def test_an_old_verdict_is_judged_again_and_the_rest_is_kept(short_evaluation, tmp_path):
+    folder = shutil.copytree(short_evaluation, tmp_path / "record")
+    original = rows_of(short_evaluation / "episodes.csv")
     verdict = next(r["outcome"] for r in original if r["scenario"] == "nudge" and r["seed"] == "1")
     relabel(folder, 1, outcome="stuck")
     result = rejudge(folder, outcomes=["stuck"])
@@ -58,14 +45,14 @@ def test_an_old_verdict_is_judged_again_and_the_rest_is_kept(evaluation, tmp_pat
     assert result.changed == [{"scenario": "nudge", "seed": 1, "before": "stuck",
                                "after": verdict}]
     assert rows_of(folder / "episodes.csv") == original
-    assert (folder / "summary.md").read_text() == (evaluation / "summary.md").read_text()
+    assert (folder / "summary.md").read_text() == (short_evaluation / "summary.md").read_text()
     written = json.loads((folder / REJUDGED).read_text())
     assert written["counts"] == {f"stuck -> {verdict}": 1} and written["rerun"] == 1
 
 
-def test_a_drive_that_differs_from_the_record_is_refused_and_nothing_is_written(evaluation,
+def test_a_drive_that_differs_from_the_record_is_refused_and_nothing_is_written(short_evaluation,
                                                                                 tmp_path):
-    folder = shutil.copytree(evaluation, tmp_path / "record")
+    folder = shutil.copytree(short_evaluation, tmp_path / "record")
     relabel(folder, 0, progress_m="123.0")
     before = (folder / "episodes.csv").read_bytes()
     with pytest.raises(RejudgeError, match=r"scenario nudge seed 0 .*not the recorded drive"):
@@ -74,8 +61,8 @@ def test_a_drive_that_differs_from_the_record_is_refused_and_nothing_is_written(
     assert not (folder / REJUDGED).exists()
 
 
-def test_a_planner_file_other_than_the_evaluated_one_is_refused(evaluation, tmp_path):
-    folder = shutil.copytree(evaluation, tmp_path / "record")
+def test_a_planner_file_other_than_the_evaluated_one_is_refused(short_evaluation, tmp_path):
+    folder = shutil.copytree(short_evaluation, tmp_path / "record")
     record_path = folder / "evaluation.json"
     record = json.loads(record_path.read_text())
     other = tmp_path / "model.pt"
@@ -92,10 +79,10 @@ def test_a_planner_file_other_than_the_evaluated_one_is_refused(evaluation, tmp_
         rejudge(folder)
 
 
-def test_a_folder_without_a_record_is_refused_naming_it(evaluation, tmp_path):
+def test_a_folder_without_a_record_is_refused_naming_it(short_evaluation, tmp_path):
     folder = tmp_path / "bare"
     folder.mkdir()
-    shutil.copy(evaluation / "episodes.csv", folder / "episodes.csv")
+    shutil.copy(short_evaluation / "episodes.csv", folder / "episodes.csv")
     with pytest.raises(RejudgeError, match=r"bare: no evaluation.json"):
         rejudge(folder)
     result = subprocess.run([sys.executable, "-m", "chauffeurnet.rejudge", str(folder)],
