@@ -10,7 +10,7 @@ from chauffeurnet.evaluation.suite import evaluate
 from tests.helpers import SHORT_ROLLOUT
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")  # one run for every module of tests/
 def short_evaluation(tmp_path_factory) -> Path:
     """One evaluation run (constant velocity on nudge and slow car, seeds 0 and 1, short
     episodes), its folder as the evaluate command leaves it; tests copy it before changing it."""
