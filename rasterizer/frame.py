@@ -80,14 +80,26 @@ class RasterConfig:
         return cls((200, 200), 0.4, (100, 160), target_stride=2)
 
     @classmethod
+    def cpu_far(cls) -> RasterConfig:
+        """The cpu preset's pixels and 16 m behind, stretched to 115.2 m ahead (200 x 328 px).
+
+        A pass of a parked car into the oncoming lane needs 100-125 m of that lane clear (the
+        pull-out and the oncoming car's approach meanwhile), and the expert decides on all of
+        it: with 64 m ahead about half of its waits behind a parked car have nothing in view.
+        The 128 rows added above the cpu preset's are a multiple of 32 px, its FeatureNet's
+        coarsest stride, so that ``chauffeurnet.training.widen`` can start it from a cpu model.
+        """
+        return cls((200, 328), 0.4, (100, 288), target_stride=2)
+
+    @classmethod
     def tiny(cls) -> RasterConfig:
         """The same field of view at 64 x 64 px (1.25 m/px), for tests."""
         return cls((64, 64), 1.25, (32, 51))
 
     @classmethod
     def preset(cls, name: str) -> RasterConfig:
-        """A preset by name: "paper", "cpu" or "tiny"."""
-        presets = {"paper": cls.paper, "cpu": cls.cpu, "tiny": cls.tiny}
+        """A preset by name: "paper", "cpu", "cpu_far" or "tiny"."""
+        presets = {"paper": cls.paper, "cpu": cls.cpu, "cpu_far": cls.cpu_far, "tiny": cls.tiny}
         if name not in presets:
             raise ValueError(f"unknown raster preset {name!r}; choose one of {sorted(presets)}")
         return presets[name]()

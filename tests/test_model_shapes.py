@@ -21,7 +21,8 @@ def random_raster(batch: int, size_px: tuple[int, int], seed: int = 0) -> torch.
 
 
 @pytest.mark.parametrize(
-    ("preset", "grid_hw"), [("tiny", (16, 16)), ("cpu", (50, 50)), ("paper", (50, 50))]
+    ("preset", "grid_hw"),
+    [("tiny", (16, 16)), ("cpu", (50, 50)), ("cpu_far", (82, 50)), ("paper", (50, 50))],
 )
 def test_output_shapes_per_preset(preset: str, grid_hw: tuple[int, int]) -> None:
     model = make_model(preset).eval()
@@ -42,7 +43,8 @@ def test_output_shapes_per_preset(preset: str, grid_hw: tuple[int, int]) -> None
     assert out.readout_cells.shape == (1, N)
     # inference reads the meta head at the arg-max cell
     assert torch.equal(out.readout_cells, out.waypoint_logits.flatten(2).argmax(-1))
-    assert ((out.waypoints_px >= 0) & (out.waypoints_px <= size_px[1])).all()
+    width_height_px = torch.tensor(size_px[::-1], dtype=out.waypoints_px.dtype)  # (col, row)
+    assert ((out.waypoints_px >= 0) & (out.waypoints_px <= width_height_px)).all()
 
 
 def test_training_heads_skipped_at_inference() -> None:

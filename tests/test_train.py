@@ -321,3 +321,8 @@ def test_a_bad_count_is_named_before_any_work(episodes, tmp_path, option):
     with pytest.raises(ConfigError, match=rf"{name}={value}: expected an integer"):
         run_training(tiny_cfg(episodes, tmp_path / "run", option))
     assert not (tmp_path / "run").exists()
+
+
+def test_an_unknown_raster_override_is_refused_naming_it(episodes, tmp_path):
+    with pytest.raises(ValueError, match=r"raster.overrides: unknown fields \['pixel_m'\]"):
+        run_training(tiny_cfg(episodes, tmp_path, "+raster.overrides.pixel_m=0.5"))

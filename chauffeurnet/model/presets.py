@@ -26,6 +26,11 @@ _FULL_WIDTHS: dict[str, Any] = dict(
 _PRESETS: dict[str, dict[str, Any]] = {
     "paper": dict(image_size_px=(400, 400), stride=8, **_FULL_WIDTHS),
     "cpu": dict(image_size_px=(200, 200), stride=4, **_FULL_WIDTHS),
+    # 328 x 200 px (115 m ahead): one more level (stride 64) so that the features at the ego's
+    # cell see the whole 115 m; the four levels of "cpu" reach 69 m ahead of it
+    # (experiments/diagnostics/receptive_field.py).
+    "cpu_far": dict(image_size_px=(328, 200), stride=4,
+                    **{**_FULL_WIDTHS, "feature_widths": (*_FULL_WIDTHS["feature_widths"], 128)}),
     # tests: 64 x 64 px -> 16 x 16 heatmap, a few thousand parameters
     "tiny": dict(
         image_size_px=(64, 64),
@@ -43,7 +48,7 @@ PRESET_NAMES = tuple(_PRESETS)
 
 
 def model_preset(name: str) -> dict[str, Any]:
-    """Constructor keywords of preset ``name`` ("paper", "cpu" or "tiny"), a fresh copy."""
+    """Constructor keywords of preset ``name`` (one of PRESET_NAMES), a fresh copy."""
     if name not in _PRESETS:
         raise KeyError(f"unknown model preset {name!r}; known: {PRESET_NAMES}")
     return dict(_PRESETS[name])

@@ -95,10 +95,16 @@ def check_channels(model: ChauffeurNet, raster: RasterConfig, what: str) -> None
 
 
 def raster_for(raster_cfg: dict[str, Any], model: ChauffeurNet) -> RasterConfig:
-    """The raster preset with its target stride taken from the model (one source of truth)."""
+    """The raster preset with its ``overrides`` (any RasterConfig field but the target stride)
+    and its target stride taken from the model (one source of truth)."""
     name = raster_cfg["preset"]
-    raster = RasterConfig.preset(name)
-    raster = replace(raster, target_stride=model.stride)
+    overrides = dict(raster_cfg.get("overrides") or {})
+    allowed = set(RasterConfig.__dataclass_fields__) - {"target_stride"}
+    if set(overrides) - allowed:
+        raise ValueError(f"raster.overrides: unknown fields {sorted(set(overrides) - allowed)}; "
+                         f"known: {sorted(allowed)}")
+    overrides = {k: tuple(v) if isinstance(v, (list, tuple)) else v for k, v in overrides.items()}
+    raster = replace(RasterConfig.preset(name), **overrides, target_stride=model.stride)
     check_channels(model, raster, f"raster preset '{name}'")
     if (raster.height_px, raster.width_px) != tuple(model.image_size_px):
         raise ValueError(

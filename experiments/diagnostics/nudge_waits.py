@@ -2,7 +2,7 @@
 the pull-out gap, by the nearest oncoming road user ahead (in the raster's view, beyond it, or
 none) and whether it pulls out within the label horizon.
 
-    python experiments/diagnostics/nudge_waits.py data/interactive
+    python experiments/diagnostics/nudge_waits.py data/interactive [--preset cpu_far]
 
 The expert pulls out only when the whole pass fits before an oncoming road user arrives, which
 at 9-13 m/s means none within about 100-125 m; the raster shows 64 m ahead. Where no oncoming road
@@ -27,8 +27,8 @@ IN_LANE_M = 0.3  # at most this far left of its starting line: still in its lane
 PULLED_OUT_M = 0.5  # this far left of it at the horizon's end: pulling out
 
 
-def nudge_waits(folder: Path) -> str:
-    raster = RasterConfig.preset("cpu")
+def nudge_waits(folder: Path, preset: str = "cpu") -> str:
+    raster = RasterConfig.preset(preset)
     view_m, horizon = view_ahead_m(raster), raster.future_steps
     counts: dict[tuple[str, str], Counter] = {}
     for path in sorted(folder.glob("*.npz")):
@@ -55,7 +55,9 @@ def nudge_waits(folder: Path) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folder", type=Path, help="a collection folder (data/interactive)")
-    print(nudge_waits(parser.parse_args().folder), end="")
+    parser.add_argument("--preset", default="cpu", help="the raster preset whose view counts")
+    args = parser.parse_args()
+    print(nudge_waits(args.folder, args.preset), end="")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# m5_far: the headline's last stage (m5_lights, experiments/headline/train.sh) seeing 115 m ahead
+# instead of 64 m (conf/experiment/m5_far.yaml), from the repository root, the venv active:
+#   bash experiments/headline/train.sh     (once: it leaves runs/m5_lights/last.pt)
+#   bash experiments/far_view/train.sh
+# 1. runs/m5_lights/last.pt widened to the cpu_far presets (chauffeurnet.training.widen: the
+#    same weights, the raster's rows added ahead, one more FeatureNet level that adds nothing
+#    until trained);
+# 2. 2,500 steps of m5_far from it on the same data and the same aggregation round's forks;
+# 3. the export of its planning weights with the headline's evaluation settings.
+# Every step resumes where it stopped: rerun the same command after an interruption.
+set -euo pipefail
+PY=${PY:-python}
+RUN=${RUN:-runs/m5_interactive}
+LIGHTS=${LIGHTS:-runs/m5_lights}
+FAR=${FAR:-runs/m5_far}
+OUT=${OUT:-$FAR/planner.pt}
+EVALUATION='{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
+              "beyond_plan_end": "heading"}}'
+
+if [ ! -f "$LIGHTS/last.pt" ]; then
+    echo "$LIGHTS/last.pt is missing: run experiments/headline/train.sh first" >&2
+    exit 1
+fi
+[ -f "${FAR}_init.pt" ] || "$PY" -m chauffeurnet.training.widen "$LIGHTS/last.pt" "${FAR}_init.pt" \
+    --preset cpu_far
+"$PY" -m chauffeurnet.train experiment=m5_far init_from="${FAR}_init.pt" out_dir="$FAR" \
+    steps=2500 optim.lr=1e-4 aggregation.rounds=0 "aggregation.include=[$RUN/aggregated/round_0]" \
+    aggregation.share=0.25 data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998 \
+    data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500 val_batches=20 \
+    snapshot_every=500 "+evaluation.controller={lookahead_time_s: 0.6, stand_hold_motion_m: 0.5,
+    beyond_plan_end: heading}" progress=false resume=true
+"$PY" -m chauffeurnet.training.export "$FAR/last.pt" "$OUT" --evaluation "$EVALUATION"
