@@ -28,6 +28,6 @@ fi
     steps=2500 optim.lr=1e-4 aggregation.rounds=0 "aggregation.include=[$RUN/aggregated/round_0]" \
     aggregation.share=0.25 data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998 \
     data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500 val_batches=20 \
-    snapshot_every=500 "+evaluation.controller={lookahead_time_s: 0.6, stand_hold_motion_m: 0.5,
-    beyond_plan_end: heading}" progress=false resume=true
+    snapshot_every=500 progress=false resume=true \
+    "+evaluation.controller={lookahead_time_s:0.6,stand_hold_motion_m:0.5,beyond_plan_end:heading}"
 "$PY" -m chauffeurnet.training.export "$FAR/last.pt" "$OUT" --evaluation "$EVALUATION"
