@@ -1,13 +1,14 @@
 """One whole planning step, as the closed loop runs it: render the input raster of a recorded
 highway-v0 scene (50 vehicles), FeatureNet + AgentRNN (N = 10) at batch 1, decode the waypoints.
 
-    python experiments/benchmarks/planning_step.py [--rounds 7] [--threads 1 2] [--frames 20]
+    python experiments/benchmarks/planning_step.py [--rounds 7] [--threads 1 2] [--frames 20] \
+        [--presets cpu cpu_far paper]
 
 Per preset and thread count: the network alone on a fixed raster (the baseline, as in
 model_speed.py), the render alone, and render + network on successive frames of the scene; the
 ratio is baseline time / variant time. Goals (wall time of render + network): at most 160 ms at
-the paper preset (what the paper took on a P100) and under 50 ms at the cpu preset. Weights are
-freshly initialised: the time does not depend on their values. Medians over interleaved rounds
+the paper preset (what the paper took on a P100) and under 50 ms at the cpu and cpu_far presets.
+Weights are freshly initialised: the time does not depend on their values. Medians over interleaved rounds
 (model_speed.median_seconds); CPU time beside wall time, since the machine may be shared.
 """
 
@@ -31,8 +32,8 @@ from raster_speed import record_scenes
 from chauffeurnet.model import ChauffeurNet, model_preset
 from rasterizer import RasterConfig, Rasterizer, Scene
 
-GOALS_MS = {"cpu": 50.0, "paper": 160.0}
-RASTERS = {"cpu": RasterConfig.cpu, "paper": RasterConfig.paper}
+# cpu_far (115 m ahead) has the cpu preset's budget: both are for closed loop on a CPU
+GOALS_MS = {"cpu": 50.0, "cpu_far": 50.0, "paper": 160.0}
 
 
 def variants(preset: str, scenes: list[Scene]) -> dict[str, Callable[[], None]]:
@@ -40,7 +41,7 @@ def variants(preset: str, scenes: list[Scene]) -> dict[str, Callable[[], None]]:
     call, cycling."""
     torch.manual_seed(0)
     model = ChauffeurNet(**model_preset(preset)).eval()
-    rasterizer = Rasterizer(RASTERS[preset]())
+    rasterizer = Rasterizer(RasterConfig.preset(preset))
     out = np.zeros((rasterizer.num_channels, *model.image_size_px), np.uint8)
     fixed = torch.from_numpy(rasterizer.render(scenes[0]))[None]
     frames = itertools.cycle(scenes)
