@@ -8,8 +8,9 @@ Per preset and thread count: the network alone on a fixed raster (the baseline, 
 model_speed.py), the render alone, and render + network on successive frames of the scene; the
 ratio is baseline time / variant time. Goals (wall time of render + network): at most 160 ms at
 the paper preset (what the paper took on a P100) and under 50 ms at the cpu and cpu_far presets.
-Weights are freshly initialised: the time does not depend on their values. Medians over interleaved rounds
-(model_speed.median_seconds); CPU time beside wall time, since the machine may be shared.
+Weights are freshly initialised: the time does not depend on their values. Medians over
+interleaved rounds (model_speed.median_seconds); CPU time beside wall time, since the machine may
+be shared.
 """
 
 from __future__ import annotations
