@@ -54,6 +54,7 @@ def main() -> None:
         model_name, _, raster_name = name.partition(":")
         raster = RasterConfig.preset(raster_name or model_name)
         keywords = {**model_preset(model_name), "image_size_px": raster.image_size_px[::-1]}
+        torch.manual_seed(0)
         model = ChauffeurNet(**keywords, **config_channels(raster),
                              with_perception=False, with_road_mask=False)
         rows.append((f"{name} (random weights)", model, raster))

@@ -1,0 +1,24 @@
+scenarios:
+- nudge-two-oncoming
+- nudge
+episodes: 20
+seed_offset: 120
+planner: runs/m5_far/planner.pt
+workers: 2
+videos: 0
+compare_to_expert: false
+expert_reference: null
+device: cpu
+threads: 1
+out_dir: outputs/tune/m5_far_b
+shard: 0
+shards: 1
+progress: false
+rollout:
+  warmup_s: null
+  simulation_hz: null
+  plan_dt_s: null
+  t_pose_s: null
+  t_scene_s: null
+  env_config: {}
+  controller: {}

@@ -1,0 +1,9 @@
+- planner=runs/m5_far/planner.pt
+- scenarios=[nudge-two-oncoming,nudge]
+- episodes=20
+- seed_offset=120
+- workers=2
+- videos=0
+- compare_to_expert=false
+- progress=false
+- out_dir=outputs/tune/m5_far_b

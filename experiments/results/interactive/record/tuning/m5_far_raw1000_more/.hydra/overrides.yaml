@@ -1,0 +1,9 @@
+- planner=outputs/m5_far_raw1000.pt
+- scenarios=[nudge,signalized-intersection]
+- episodes=20
+- seed_offset=100
+- workers=1
+- videos=0
+- compare_to_expert=false
+- progress=false
+- out_dir=outputs/tune/far_raw1000_more

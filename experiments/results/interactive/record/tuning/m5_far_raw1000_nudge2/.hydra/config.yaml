@@ -1,0 +1,23 @@
+scenarios:
+- nudge-two-oncoming
+episodes: 20
+seed_offset: 100
+planner: outputs/m5_far_raw1000.pt
+workers: 1
+videos: 0
+compare_to_expert: false
+expert_reference: null
+device: cpu
+threads: 1
+out_dir: outputs/tune/far_raw1000_nudge2
+shard: 0
+shards: 1
+progress: false
+rollout:
+  warmup_s: null
+  simulation_hz: null
+  plan_dt_s: null
+  t_pose_s: null
+  t_scene_s: null
+  env_config: {}
+  controller: {}
