@@ -6,15 +6,16 @@
 # 1. runs/m5_lights/last.pt widened to the cpu_far presets (chauffeurnet.training.widen: the
 #    same weights, the raster's rows added ahead, one more FeatureNet level that adds nothing
 #    until trained);
-# 2. 2,500 steps of m5_far from it on the same data and the same aggregation round's forks;
-# 3. the export of its planning weights with the headline's evaluation settings.
+# 2. 2,500 steps of m5_far from it on the same data and the same aggregation round's forks, and
+#    2,500 more in a second run from that one's last.pt (a fresh warm-up and cosine);
+# 3. the export of both runs' planning weights with the headline's evaluation settings.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
 PY=${PY:-python}
 RUN=${RUN:-runs/m5_interactive}
 LIGHTS=${LIGHTS:-runs/m5_lights}
 FAR=${FAR:-runs/m5_far}
-OUT=${OUT:-$FAR/planner.pt}
+FAR2=${FAR2:-runs/m5_far2}
 EVALUATION='{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
               "beyond_plan_end": "heading"}}'
 
@@ -24,10 +25,14 @@ if [ ! -f "$LIGHTS/last.pt" ]; then
 fi
 [ -f "${FAR}_init.pt" ] || "$PY" -m chauffeurnet.training.widen "$LIGHTS/last.pt" "${FAR}_init.pt" \
     --preset cpu_far
-"$PY" -m chauffeurnet.train experiment=m5_far init_from="${FAR}_init.pt" out_dir="$FAR" \
-    steps=2500 optim.lr=1e-4 aggregation.rounds=0 "aggregation.include=[$RUN/aggregated/round_0]" \
-    aggregation.share=0.25 data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998 \
-    data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500 val_batches=20 \
-    snapshot_every=500 progress=false resume=true \
-    "+evaluation.controller={lookahead_time_s:0.6,stand_hold_motion_m:0.5,beyond_plan_end:heading}"
-"$PY" -m chauffeurnet.training.export "$FAR/last.pt" "$OUT" --evaluation "$EVALUATION"
+COMMON=(experiment=m5_far steps=2500 optim.lr=1e-4 aggregation.rounds=0
+        "aggregation.include=[$RUN/aggregated/round_0]" aggregation.share=0.25
+        data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
+        data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500 val_batches=20
+        snapshot_every=500 progress=false resume=true
+        "+evaluation.controller={lookahead_time_s:0.6,stand_hold_motion_m:0.5,beyond_plan_end:heading}")
+"$PY" -m chauffeurnet.train init_from="${FAR}_init.pt" out_dir="$FAR" "${COMMON[@]}"
+"$PY" -m chauffeurnet.train init_from="$FAR/last.pt" out_dir="$FAR2" "${COMMON[@]}"
+for run in "$FAR" "$FAR2"; do
+    "$PY" -m chauffeurnet.training.export "$run/last.pt" "$run/planner.pt" --evaluation "$EVALUATION"
+done
