@@ -38,13 +38,14 @@ def _ego_cell_from_centre(raster: RasterConfig) -> np.ndarray:
     return ego - np.array([(grid_w - 1) / 2, (grid_h - 1) / 2])
 
 
-def _check_view(source: RasterConfig, raster: RasterConfig, source_model_cfg: dict[str, Any],
+def _check_view(source: RasterConfig, raster: RasterConfig, source_weights: dict[str, Any],
                 what: str) -> None:
     """Raise unless ``raster`` is ``source`` with rows added above, as many as keep every
     stride-2 grid of the source's FeatureNet on the same pixels (a multiple of its coarsest
     stride): otherwise each level would pool other pixels than it learnt on."""
-    coarsest_px = source.target_stride * 2 ** (len(build_model(
-        source_model_cfg, training_heads=False).feature_net.levels) - 1)
+    levels = sum(1 for name in source_weights
+                 if name.startswith("feature_net.laterals.") and name.endswith(".weight"))
+    coarsest_px = source.target_stride * 2 ** (levels - 1)
     added_rows_px = raster.height_px - source.height_px
     below_px = (source.height_px - source.ego_pixel[1], raster.height_px - raster.ego_pixel[1])
     if (raster.width_px != source.width_px or raster.ego_pixel[0] != source.ego_pixel[0]
@@ -72,7 +73,7 @@ def widen_state(source: dict[str, Any], model_cfg: dict[str, Any], raster: Raste
                              "extent can change")
     if (raster.height_px, raster.width_px) != tuple(target.image_size_px):
         raise ValueError(f"{what}: the model expects {target.image_size_px} px (H, W)")
-    _check_view(source_raster, raster, source["config"]["model"], what)
+    _check_view(source_raster, raster, source["model"], what)
     weights = target.state_dict()
     for name, value in source["model"].items():
         if name not in weights:
