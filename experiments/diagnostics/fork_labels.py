@@ -27,6 +27,7 @@ import numpy as np
 from chauffeurnet.data.aggregation import ROUND_MANIFEST
 from chauffeurnet.data.episode import Episode
 from chauffeurnet.sim.expert import EgoVehicle
+from chauffeurnet.sim.road import same_direction
 from rasterizer.frame import RasterConfig
 
 MOVES = ("back", "holds", "further out")
@@ -38,6 +39,12 @@ def local_xy(points_xy: np.ndarray, origin: np.ndarray) -> np.ndarray:
     c, s = np.cos(origin[2]), np.sin(origin[2])
     d = points_xy - origin[:2]
     return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], -1)
+
+
+def driving_towards(headings_rad: np.ndarray, ego_heading_rad: float) -> np.ndarray:
+    """[A] Whether each road user (headings [A]) drives towards the ego: not the same direction
+    by the simulator's own test (``same_direction``, over 120 degrees apart)."""
+    return ~np.vectorize(same_direction)(ego_heading_rad, headings_rad).astype(bool)
 
 
 def view_ahead_m(raster: RasterConfig) -> float:
@@ -60,7 +67,7 @@ class ParkedCarScene:
         origin = ego[0, :3]
         x_m, y_m = local_xy(ego[i, :2], origin)
         ahead = local_xy(agents[i, :, :2], origin)[:, 0] - x_m  # [A]
-        towards = valid[i] & (np.cos(agents[i, :, 2] - ego[i, 2]) < -0.5) & (ahead > -ego[i, 4])
+        towards = valid[i] & driving_towards(agents[i, :, 2], ego[i, 2]) & (ahead > -ego[i, 4])
         parked = episode.agent_kinds.index("parked")
         half_lengths_m = (ego[i, 4] + agents[i, parked, 4]) / 2
         return cls(float(y_m), float(ahead[towards].min()) if towards.any() else np.inf,

@@ -21,7 +21,7 @@ import numpy as np
 
 from chauffeurnet.evaluation.planners import make_planner, planner_rollout
 from chauffeurnet.evaluation.rollout import run_rollout
-from experiments.diagnostics.fork_labels import ParkedCarScene
+from experiments.diagnostics.fork_labels import ParkedCarScene, driving_towards
 from experiments.diagnostics.nudge_pullouts import pull_out
 from rasterizer.scene import Scene
 
@@ -31,7 +31,7 @@ FRAMES_BEFORE = 14  # probe this many frames (5 Hz) before the pull-out, every s
 def oncoming_slots(scene: Scene) -> np.ndarray:
     """Slots [A] of the road users driving towards the ego at the present frame."""
     present, valid = scene.agents[-1], scene.agents_valid[-1]
-    return valid & (np.cos(present[:, 2] - scene.ego_pose[2]) < -0.5)
+    return valid & driving_towards(present[:, 2], scene.ego_pose[2])
 
 
 def without_oncoming(scene: Scene) -> Scene:
