@@ -19,6 +19,7 @@ from chauffeurnet.training.loop import run_training
 def main(cfg: DictConfig) -> None:
     cfg.out_dir = to_absolute_path(cfg.out_dir)
     cfg.data.dir = to_absolute_path(cfg.data.dir)
+    cfg.data.extra_dirs = [to_absolute_path(folder) for folder in cfg.data.get("extra_dirs") or []]
     final = run_training(cfg)
     summary = {k: v for k, v in final.items() if k.endswith("_mean") or k == "step"}
     print(json.dumps(summary, indent=1))

@@ -134,6 +134,26 @@ def test_missing_data_is_named(tmp_path):
         run_training(tiny_cfg(tmp_path / "nothing", tmp_path))
 
 
+def test_extra_data_folders_train_as_one_folder_holding_them_all(episodes, tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    first.mkdir(), second.mkdir()
+    for k, path in enumerate(sorted(episodes.glob("*.npz"))):
+        (first if k % 2 else second).joinpath(path.name).write_bytes(path.read_bytes())
+    run_training(tiny_cfg(episodes, tmp_path / "one"))
+    run_training(tiny_cfg(first, tmp_path / "two", f"data.extra_dirs=[{second}]"))
+    one = load_checkpoint(tmp_path / "one" / "last.pt")["model"]
+    two = load_checkpoint(tmp_path / "two" / "last.pt")["model"]
+    assert all(torch.equal(one[name], two[name]) for name in one)
+
+
+def test_extra_data_folders_refuse_a_missing_folder_and_a_name_twice(episodes, tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"data\.extra_dirs: .*nothing"):
+        run_training(tiny_cfg(episodes, tmp_path / "a",
+                              f"data.extra_dirs=[{tmp_path / 'nothing'}]"))
+    with pytest.raises(ValueError, match=r"test_000000\.npz .*same name"):
+        run_training(tiny_cfg(episodes, tmp_path / "b", f"data.extra_dirs=[{episodes}]"))
+
+
 def test_a_second_trainer_of_one_out_dir_is_refused_and_changes_nothing(episodes, tmp_path):
     run_training(tiny_cfg(episodes, tmp_path, "stop_at_step=3"))
     before = {p.name: p.read_bytes() for p in tmp_path.glob("*.pt")}

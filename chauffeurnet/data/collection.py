@@ -244,3 +244,22 @@ def _write_manifest(
 def list_episodes(data_dir: str | os.PathLike) -> list[Path]:
     """Episode files of a collection folder, sorted by name (scenario, seed)."""
     return sorted(p for p in Path(data_dir).glob("*.npz") if not p.name.startswith("."))
+
+
+def training_episodes(data_config: Mapping[str, Any]) -> list[Path]:
+    """The episode files a training config reads (its ``data`` section): those of ``dir`` and
+    of each of ``extra_dirs`` (more collection folders, e.g. a targeted collection beside the
+    main one), sorted by name. Training splits them by name (``split_episodes``), so the same
+    name in two folders is refused, naming both files."""
+    folders = [data_config["dir"], *(data_config.get("extra_dirs") or [])]
+    by_name: dict[str, Path] = {}
+    for folder in folders[1:]:
+        if not Path(folder).is_dir():
+            raise FileNotFoundError(f"data.extra_dirs: {folder} is not a folder")
+    for folder in folders:
+        for path in list_episodes(folder):
+            if path.name in by_name:
+                raise ValueError(f"data.extra_dirs: {path} and {by_name[path.name]} have the "
+                                 "same name; the train / validation split is by file name")
+            by_name[path.name] = path
+    return [by_name[name] for name in sorted(by_name)]

@@ -27,7 +27,7 @@ from tqdm import tqdm
 
 from chauffeurnet.atomic import atomic_path
 from chauffeurnet.config_checks import ConfigError, require_int
-from chauffeurnet.data.collection import list_episodes
+from chauffeurnet.data.collection import list_episodes, training_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, SampleConfig, split_episodes
 from chauffeurnet.data.perturb import PerturbationConfig
 from chauffeurnet.locking import folder_lock
@@ -319,10 +319,12 @@ def _datasets(cfg: DictConfig, config: dict[str, Any], raster: RasterConfig,
     episodes of ``aggregated`` folders join the training set only: validation stays the same
     expert episodes throughout, comparable across rounds. ``announce``: print the training
     set's size and its aggregated share."""
-    files = list_episodes(cfg.data.dir)
+    files = training_episodes(cfg.data)
     if len(files) < 2:
         raise FileNotFoundError(
-            f"data.dir={cfg.data.dir!r} holds {len(files)} episode files; collect some first "
+            f"data.dir={cfg.data.dir!r} and data.extra_dirs="
+            f"{list(cfg.data.get('extra_dirs') or [])} hold {len(files)} episode files; "
+            "collect some first "
             "(python -m chauffeurnet.collect out_dir=...)"
         )
     train_files, val_files = split_episodes(files, cfg.data.val_fraction, cfg.seed)

@@ -20,7 +20,7 @@ import torch
 from torch.utils.data import DataLoader
 
 from chauffeurnet.atomic import write_json_atomic
-from chauffeurnet.data.collection import list_episodes
+from chauffeurnet.data.collection import list_episodes, training_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, split_episodes
 from chauffeurnet.training.loop import load_inference_model, sample_config, validate
 from chauffeurnet.training.plots import save_figure
@@ -32,7 +32,7 @@ def open_loop_metrics(checkpoint: str | Path, data_dir: str | Path | None = None
     model, state = load_inference_model(checkpoint)
     config = state["config"]
     raster = RasterConfig(**state["raster"])
-    files = list_episodes(data_dir or config["data"]["dir"])
+    files = list_episodes(data_dir) if data_dir else training_episodes(config["data"])
     _, val_files = split_episodes(files, config["data"]["val_fraction"], config["seed"])
     clean = sample_config(config["data"], perturb_prob=0.0, past_dropout_prob=0.0,
                           rotation_max_deg=0.0)

@@ -1,4 +1,5 @@
 dir: data/episodes
+extra_dirs: []             # more collection folders read beside dir (split with it by file name)
 val_fraction: 0.15
 workers: 1                 # DataLoader worker processes
 perturb_prob: 0.0          # share of training samples perturbed (M1..M4: 0.5, our choice)

@@ -26,7 +26,7 @@ import numpy as np
 import torch
 
 from chauffeurnet.atomic import write_text_atomic
-from chauffeurnet.data.collection import list_episodes
+from chauffeurnet.data.collection import training_episodes
 from chauffeurnet.data.dataset import EpisodeDataset, split_episodes
 from chauffeurnet.losses import wrap_angle_rad
 from chauffeurnet.model.heatmap import cell_coordinates
@@ -72,7 +72,7 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
     model, state = load_inference_model(checkpoint)
     config = state["config"]
     raster = RasterConfig(**state["raster"])  # what the model was trained and plans with
-    train_files, val_files = split_episodes(list_episodes(config["data"]["dir"]),
+    train_files, val_files = split_episodes(training_episodes(config["data"]),
                                             config["data"]["val_fraction"], config["seed"])
     files = [f for f in (val_files if split == "val" else train_files)
              if Path(f).name.rsplit("_", 1)[0] in scenarios]
