@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from experiments.diagnostics.leader_gap import describe, leader_ahead
+from experiments.diagnostics.leader_gap import describe, gap_table, leader_ahead
 from tests.helpers import driving_episode
 
 
@@ -25,3 +25,11 @@ def test_a_frame_reads_gap_speeds_and_the_plan():
     line = describe(episode, 20, 9.5)
     assert "gap  15.0 m" in line and "leader  0.00 m/s" in line and "last speed  9.50" in line
     assert "no road user ahead" in describe(episode, 10, None)
+
+
+def test_the_data_table_counts_frames_at_speed_by_gap():
+    # 40 frames at 10 m/s; the standing car ahead from frame 20 (gap 15 m) to 29 (-3 m: alongside)
+    table = gap_table([driving_episode(frames=40)], min_speed_mps=10.0).splitlines()
+    assert table[0].startswith("40 frames at >= 10 m/s, 10 with a road user ahead")
+    assert table[2:4] == ["under 10 7 7", "10-20 3 3"] and table[-1] == "45 and up 0 0"
+    assert gap_table([driving_episode(frames=40)], min_speed_mps=11.0).startswith("0 frames")

@@ -1,9 +1,14 @@
-"""How a planner follows the road user ahead of it: drive one episode in closed loop and print,
-frame by frame over its last seconds, the bumper gap to the nearest road user ahead in the ego's
-lane, both speeds, and the speed the plan made at that frame asks for at its end.
+"""How a planner follows the road user ahead of it, and how close the expert's data ever gets.
 
-    PYTHONPATH=. python experiments/diagnostics/leader_gap.py models/chauffeurnet.pt \
+    PYTHONPATH=. python experiments/diagnostics/leader_gap.py drive models/chauffeurnet.pt \
         stock/highway-v0 130 [--seconds 8]
+    PYTHONPATH=. python experiments/diagnostics/leader_gap.py data data/interactive \
+        --scenario stock_highway-v0 [--min-speed-mps 18]
+
+``drive``: one closed-loop episode, frame by frame over its last seconds: the bumper gap to the
+nearest road user ahead in the ego's lane, both speeds, and the speed the plan made at that
+frame asks for at its end. ``data``: the frames of a collection folder's episodes of one
+scenario at speed, by that gap (and how many close in on the leader by over 2 m/s).
 
 The expert keeps IDM's time gap (1.8 s, ~40 m at 22 m/s), so its data holds few frames closer
 than that at speed; a plan that keeps its speed while the gap closes shows a planner that has
@@ -14,9 +19,11 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 
+from chauffeurnet.data.collection import list_episodes
 from chauffeurnet.data.episode import Episode
 from chauffeurnet.evaluation.planners import make_planner, planner_rollout
 from chauffeurnet.evaluation.rollout import run_rollout
@@ -59,13 +66,52 @@ def describe(episode: Episode, i: int, planned_end_mps: float | None) -> str:
     return line
 
 
+GAP_EDGES_M = (-np.inf, 10.0, 20.0, 30.0, 45.0, np.inf)
+CLOSING_MPS = 2.0
+
+
+def gap_table(episodes: list[Episode], min_speed_mps: float) -> str:
+    """The frames at ``min_speed_mps`` or faster by the gap to the leader (``GAP_EDGES_M``)."""
+    gaps, closing, fast = [], [], 0
+    for episode in episodes:
+        for i in np.flatnonzero(episode.ego[:, 3] >= min_speed_mps):
+            fast += 1
+            leader = leader_ahead(episode, int(i))
+            if leader is not None:
+                gaps.append(leader.gap_m)
+                closing.append(episode.ego[i, 3] - leader.speed_mps > CLOSING_MPS)
+    gaps_m, closes = np.array(gaps), np.array(closing, bool)
+    lines = [f"{fast} frames at >= {min_speed_mps:g} m/s, {len(gaps_m)} with a road user ahead "
+             "in the lane", "gap_m frames closing_over_2_mps"]
+    for low, high in pairwise(GAP_EDGES_M):
+        inside = (gaps_m >= low) & (gaps_m < high)
+        name = (f"under {high:g}" if low == -np.inf else f"{low:g} and up" if high == np.inf
+                else f"{low:g}-{high:g}")
+        lines.append(f"{name} {int(inside.sum())} {int((inside & closes).sum())}")
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("planner", help="a ChauffeurNet checkpoint")
-    parser.add_argument("scenario")
-    parser.add_argument("seed", type=int)
-    parser.add_argument("--seconds", type=float, default=8.0, help="the episode's last seconds")
+    modes = parser.add_subparsers(dest="mode", required=True)
+    drive = modes.add_parser("drive", help="one closed-loop episode of a planner")
+    drive.add_argument("planner", help="a ChauffeurNet checkpoint")
+    drive.add_argument("scenario")
+    drive.add_argument("seed", type=int)
+    drive.add_argument("--seconds", type=float, default=8.0, help="the episode's last seconds")
+    data = modes.add_parser("data", help="the frames of a collection folder")
+    data.add_argument("folder")
+    data.add_argument("--scenario", required=True, help="file name prefix, e.g. stock_highway-v0")
+    data.add_argument("--min-speed-mps", type=float, default=18.0)
     args = parser.parse_args()
+    if args.mode == "data":
+        files = [p for p in list_episodes(args.folder)
+                 if p.name.rsplit("_", 1)[0] == args.scenario]
+        if not files:
+            raise SystemExit(f"no episodes of {args.scenario} in {args.folder}")
+        print(f"# {args.folder}: {len(files)} episodes of {args.scenario}")
+        print(gap_table([Episode.load(p) for p in files], args.min_speed_mps))
+        return
     rollout = run_rollout(args.scenario, args.seed, make_planner(args.planner),
                           planner_rollout(args.planner))
     episode = rollout.episode
