@@ -96,8 +96,9 @@ def fork_label(episode: Episode, horizon: int, view_m: float, near_m: float,
 
 
 def fork_labels(round_dir: Path, near_m: float = 20.0, min_out_m: float = 0.8,
-                max_out_m: float = 3.2) -> str:
-    raster = RasterConfig.preset("cpu")
+                max_out_m: float = 3.2, preset: str = "cpu") -> str:
+    """The table of the round's pulled-out forks; "in view" by the raster ``preset``'s."""
+    raster = RasterConfig.preset(preset)
     manifest = json.loads((round_dir / ROUND_MANIFEST).read_text())
     counts: dict[tuple[str, str, str], Counter] = {}
     for rollout in manifest["rollouts"]:
@@ -119,8 +120,11 @@ def main() -> None:
     parser.add_argument("--near-m", type=float, default=20.0)
     parser.add_argument("--min-out-m", type=float, default=0.8)
     parser.add_argument("--max-out-m", type=float, default=3.2)
+    parser.add_argument("--preset", default="cpu", help="the raster preset whose view counts "
+                        "as in view (the round's planner's: cpu_far for the m5_far runs)")
     args = parser.parse_args()
-    print(fork_labels(args.round_dir, args.near_m, args.min_out_m, args.max_out_m), end="")
+    print(fork_labels(args.round_dir, args.near_m, args.min_out_m, args.max_out_m,
+                      args.preset), end="")
 
 
 if __name__ == "__main__":
