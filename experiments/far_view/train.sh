@@ -8,7 +8,12 @@
 #    until trained);
 # 2. 2,500 steps of m5_far from it on the same data and the same aggregation round's forks, and
 #    2,500 more in a second run from that one's last.pt (a fresh warm-up and cosine);
-# 3. the export of both runs' planning weights with the headline's evaluation settings.
+# 3. m5_far3: 128 more expert episodes at the parked car (data/nudge_more, training seeds
+#    3000..) and 2,500 more steps with them beside data/interactive;
+# 4. m5_far4: 2,500 more steps with one closed-loop round at step 1,250 on the parked car with
+#    oncoming cars (conf/experiment/m5_far_oncoming.yaml: 36 rollouts, a 0.3 share of the
+#    samples from aggregated episodes, m5's round kept);
+# 5. the export of each run's planning weights with the headline's evaluation settings.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
 PY=${PY:-python}
@@ -16,6 +21,9 @@ RUN=${RUN:-runs/m5_interactive}
 LIGHTS=${LIGHTS:-runs/m5_lights}
 FAR=${FAR:-runs/m5_far}
 FAR2=${FAR2:-runs/m5_far2}
+FAR3=${FAR3:-runs/m5_far3}
+FAR4=${FAR4:-runs/m5_far4}
+MORE=${MORE:-data/nudge_more}
 EVALUATION='{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
               "beyond_plan_end": "heading"}}'
 
@@ -25,14 +33,21 @@ if [ ! -f "$LIGHTS/last.pt" ]; then
 fi
 [ -f "${FAR}_init.pt" ] || "$PY" -m chauffeurnet.training.widen "$LIGHTS/last.pt" "${FAR}_init.pt" \
     --preset cpu_far
-COMMON=(experiment=m5_far steps=2500 optim.lr=1e-4 aggregation.rounds=0
-        "aggregation.include=[$RUN/aggregated/round_0]" aggregation.share=0.25
+SHARED=(steps=2500 optim.lr=1e-4 "aggregation.include=[$RUN/aggregated/round_0]"
         data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
         data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500 val_batches=20
         snapshot_every=500 progress=false resume=true
         "+evaluation.controller={lookahead_time_s:0.6,stand_hold_motion_m:0.5,beyond_plan_end:heading}")
+COMMON=(experiment=m5_far aggregation.rounds=0 aggregation.share=0.25 "${SHARED[@]}")
 "$PY" -m chauffeurnet.train init_from="${FAR}_init.pt" out_dir="$FAR" "${COMMON[@]}"
 "$PY" -m chauffeurnet.train init_from="$FAR/last.pt" out_dir="$FAR2" "${COMMON[@]}"
-for run in "$FAR" "$FAR2"; do
+"$PY" -m chauffeurnet.collect '~mix' '+mix={nudge:1,nudge-two-oncoming:3}' episodes=128 \
+    base_seed=3000 out_dir="$MORE" workers=2 progress=false
+"$PY" -m chauffeurnet.train init_from="$FAR2/last.pt" out_dir="$FAR3" "${COMMON[@]}" \
+    "data.extra_dirs=[$MORE]"
+"$PY" -m chauffeurnet.train experiment=m5_far_oncoming init_from="$FAR3/last.pt" out_dir="$FAR4" \
+    aggregation.share=0.3 aggregation.samples_per_fork=2 aggregation.workers=2 "${SHARED[@]}" \
+    "data.extra_dirs=[$MORE]"
+for run in "$FAR" "$FAR2" "$FAR3" "$FAR4"; do
     "$PY" -m chauffeurnet.training.export "$run/last.pt" "$run/planner.pt" --evaluation "$EVALUATION"
 done
