@@ -26,6 +26,7 @@ from chauffeurnet.data.episode import Episode
 from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
 from chauffeurnet.planning.constant_velocity import ConstantVelocityPlanner
 from chauffeurnet.planning.driver import Expert
+from chauffeurnet.training.aggregation_rounds import aggregation_config
 from chauffeurnet.training.checkpoint import load_checkpoint
 from chauffeurnet.training.loop import run_training
 from rasterizer.frame import RasterConfig
@@ -132,6 +133,20 @@ def test_m5_is_m4_with_aggregation_rounds():
     assert m4.aggregation.rounds == 0 and m5.aggregation.rounds == 2
     assert m5.experiment_name == "m5"
     assert (m5.loss, m5.data) == (m4.loss, m4.data)
+
+
+@pytest.mark.parametrize("experiment", sorted(p.stem for p in (CONF / "experiment").glob("*.yaml")))
+def test_every_experiment_composes_and_plans_its_rounds(experiment):
+    # `experiment=NAME` names the runs' folders and records: a file must call itself by its name,
+    # and its rounds' rollouts must be valid jobs on training seeds before any training starts.
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("train", overrides=[f"experiment={experiment}"])
+    assert cfg.experiment_name == experiment
+    config = aggregation_config(cfg, RasterConfig.tiny())
+    for round_index in range(cfg.aggregation.rounds):
+        jobs = config.jobs(round_index)
+        assert len(jobs) == cfg.aggregation.rollouts
+        assert {job.scenario for job in jobs} == {n for n, w in cfg.aggregation.mix.items() if w}
 
 
 def test_m5_waits_is_m5_keeping_every_standing_frame():

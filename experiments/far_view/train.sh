@@ -13,7 +13,12 @@
 # 4. m5_far4: 2,500 more steps with one closed-loop round at step 1,250 on the parked car with
 #    oncoming cars (conf/experiment/m5_far_oncoming.yaml: 36 rollouts, a 0.3 share of the
 #    samples from aggregated episodes, m5's round kept);
-# 5. the export of each run's planning weights with the headline's evaluation settings.
+# 5. m5_far5: m5_far4's exported planner fine-tuned 2,500 more steps with a second round at
+#    step 1,250, on m5_far4's own drives at the parked car (one and two oncoming cars), at
+#    highway-env's merge and intersection and in recovery (conf/experiment/m5_far_mixed.yaml:
+#    36 rollouts, a 0.3 share; no earlier round, so that the stage needs only m5_far4's
+#    exported weights and the expert data);
+# each run's planning weights exported with the headline's evaluation settings as it ends.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
 PY=${PY:-python}
@@ -23,6 +28,7 @@ FAR=${FAR:-runs/m5_far}
 FAR2=${FAR2:-runs/m5_far2}
 FAR3=${FAR3:-runs/m5_far3}
 FAR4=${FAR4:-runs/m5_far4}
+FAR5=${FAR5:-runs/m5_far5}
 MORE=${MORE:-data/nudge_more}
 EVALUATION='{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
               "beyond_plan_end": "heading"}}'
@@ -33,21 +39,29 @@ if [ ! -f "$LIGHTS/last.pt" ]; then
 fi
 [ -f "${FAR}_init.pt" ] || "$PY" -m chauffeurnet.training.widen "$LIGHTS/last.pt" "${FAR}_init.pt" \
     --preset cpu_far
-SHARED=(steps=2500 optim.lr=1e-4 "aggregation.include=[$RUN/aggregated/round_0]"
-        data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
+SHARED=(steps=2500 optim.lr=1e-4 data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
         data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500 val_batches=20
         snapshot_every=500 progress=false resume=true
         "+evaluation.controller={lookahead_time_s:0.6,stand_hold_motion_m:0.5,beyond_plan_end:heading}")
-COMMON=(experiment=m5_far aggregation.rounds=0 aggregation.share=0.25 "${SHARED[@]}")
+M5_ROUND="aggregation.include=[$RUN/aggregated/round_0]"
+COMMON=(experiment=m5_far aggregation.rounds=0 aggregation.share=0.25 "$M5_ROUND" "${SHARED[@]}")
+export_planner() {
+    "$PY" -m chauffeurnet.training.export "$1/last.pt" "$1/planner.pt" --evaluation "$EVALUATION"
+}
 "$PY" -m chauffeurnet.train init_from="${FAR}_init.pt" out_dir="$FAR" "${COMMON[@]}"
+export_planner "$FAR"
 "$PY" -m chauffeurnet.train init_from="$FAR/last.pt" out_dir="$FAR2" "${COMMON[@]}"
+export_planner "$FAR2"
 "$PY" -m chauffeurnet.collect '~mix' '+mix={nudge:1,nudge-two-oncoming:3}' episodes=128 \
     base_seed=3000 out_dir="$MORE" workers=2 progress=false
 "$PY" -m chauffeurnet.train init_from="$FAR2/last.pt" out_dir="$FAR3" "${COMMON[@]}" \
     "data.extra_dirs=[$MORE]"
+export_planner "$FAR3"
+ROUND=(aggregation.share=0.3 aggregation.samples_per_fork=2 aggregation.workers=2
+       "data.extra_dirs=[$MORE]")
 "$PY" -m chauffeurnet.train experiment=m5_far_oncoming init_from="$FAR3/last.pt" out_dir="$FAR4" \
-    aggregation.share=0.3 aggregation.samples_per_fork=2 aggregation.workers=2 "${SHARED[@]}" \
-    "data.extra_dirs=[$MORE]"
-for run in "$FAR" "$FAR2" "$FAR3" "$FAR4"; do
-    "$PY" -m chauffeurnet.training.export "$run/last.pt" "$run/planner.pt" --evaluation "$EVALUATION"
-done
+    "$M5_ROUND" "${SHARED[@]}" "${ROUND[@]}"
+export_planner "$FAR4"
+"$PY" -m chauffeurnet.train experiment=m5_far_mixed init_from="$FAR4/planner.pt" out_dir="$FAR5" \
+    "${SHARED[@]}" "${ROUND[@]}"
+export_planner "$FAR5"
