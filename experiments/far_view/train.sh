@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
-# m5_far: the headline's last stage (m5_lights, experiments/headline/train.sh) seeing 115 m ahead
-# instead of 64 m (conf/experiment/m5_far.yaml), from the repository root, the venv active:
-#   bash experiments/headline/train.sh     (once: it leaves runs/m5_lights/last.pt)
-#   bash experiments/far_view/train.sh
+# The headline's stages after m5_lights, seeing 115 m ahead instead of 64 m (conf/experiment/
+# m5_far.yaml); experiments/headline/train.sh runs them after runs/m5_lights, and so can this,
+# from the repository root with the venv active, once runs/m5_lights/last.pt exists:
 # 1. runs/m5_lights/last.pt widened to the cpu_far presets (chauffeurnet.training.widen: the
 #    same weights, the raster's rows added ahead, one more FeatureNet level that adds nothing
 #    until trained);
@@ -10,44 +9,28 @@
 #    2,500 more in a second run from that one's last.pt (a fresh warm-up and cosine);
 # 3. m5_far3: 128 more expert episodes at the parked car (data/nudge_more, training seeds
 #    3000..) and 2,500 more steps with them beside data/interactive;
-# 4. m5_far4: 2,500 more steps with one closed-loop round at step 1,250 on the parked car with
-#    oncoming cars (conf/experiment/m5_far_oncoming.yaml: 36 rollouts, a 0.3 share of the
-#    samples from aggregated episodes, m5's round kept);
-# 5. m5_far5: m5_far4's exported planner fine-tuned 2,500 more steps with a second round at
-#    step 1,250, on m5_far4's own drives at the parked car (one and two oncoming cars), at
-#    highway-env's merge and intersection and in recovery (conf/experiment/m5_far_mixed.yaml:
-#    36 rollouts, a 0.3 share; no earlier round, so that the stage needs only m5_far4's
-#    exported weights and the expert data);
+# 4. m5_far4 (models/chauffeurnet.pt): 2,500 more steps with one closed-loop round at step
+#    1,250 on the parked car with oncoming cars (conf/experiment/m5_far_oncoming.yaml: 36
+#    rollouts, a 0.3 share of the samples from aggregated episodes, m5's round kept);
 # each run's planning weights exported with the headline's evaluation settings as it ends.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
-PY=${PY:-python}
+source "$(dirname "$0")/common.sh"
 RUN=${RUN:-runs/m5_interactive}
 LIGHTS=${LIGHTS:-runs/m5_lights}
 FAR=${FAR:-runs/m5_far}
 FAR2=${FAR2:-runs/m5_far2}
 FAR3=${FAR3:-runs/m5_far3}
 FAR4=${FAR4:-runs/m5_far4}
-FAR5=${FAR5:-runs/m5_far5}
-MORE=${MORE:-data/nudge_more}
-EVALUATION='{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
-              "beyond_plan_end": "heading"}}'
 
 if [ ! -f "$LIGHTS/last.pt" ]; then
-    echo "$LIGHTS/last.pt is missing: run experiments/headline/train.sh first" >&2
+    echo "$LIGHTS/last.pt is missing: run experiments/headline/train.sh" >&2
     exit 1
 fi
 [ -f "${FAR}_init.pt" ] || "$PY" -m chauffeurnet.training.widen "$LIGHTS/last.pt" "${FAR}_init.pt" \
     --preset cpu_far
-SHARED=(steps=2500 optim.lr=1e-4 data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
-        data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500 val_batches=20
-        snapshot_every=500 progress=false resume=true
-        "+evaluation.controller={lookahead_time_s:0.6,stand_hold_motion_m:0.5,beyond_plan_end:heading}")
 M5_ROUND="aggregation.include=[$RUN/aggregated/round_0]"
 COMMON=(experiment=m5_far aggregation.rounds=0 aggregation.share=0.25 "$M5_ROUND" "${SHARED[@]}")
-export_planner() {
-    "$PY" -m chauffeurnet.training.export "$1/last.pt" "$1/planner.pt" --evaluation "$EVALUATION"
-}
 "$PY" -m chauffeurnet.train init_from="${FAR}_init.pt" out_dir="$FAR" "${COMMON[@]}"
 export_planner "$FAR"
 "$PY" -m chauffeurnet.train init_from="$FAR/last.pt" out_dir="$FAR2" "${COMMON[@]}"
@@ -57,11 +40,6 @@ export_planner "$FAR2"
 "$PY" -m chauffeurnet.train init_from="$FAR2/last.pt" out_dir="$FAR3" "${COMMON[@]}" \
     "data.extra_dirs=[$MORE]"
 export_planner "$FAR3"
-ROUND=(aggregation.share=0.3 aggregation.samples_per_fork=2 aggregation.workers=2
-       "data.extra_dirs=[$MORE]")
 "$PY" -m chauffeurnet.train experiment=m5_far_oncoming init_from="$FAR3/last.pt" out_dir="$FAR4" \
     "$M5_ROUND" "${SHARED[@]}" "${ROUND[@]}"
 export_planner "$FAR4"
-"$PY" -m chauffeurnet.train experiment=m5_far_mixed init_from="$FAR4/planner.pt" out_dir="$FAR5" \
-    "${SHARED[@]}" "${ROUND[@]}"
-export_planner "$FAR5"

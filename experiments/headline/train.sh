@@ -4,18 +4,23 @@
 # 1. the interactive expert data (conf/collect_interactive.yaml, 336 episodes);
 # 2. m5 on it: 3,000 steps from the M4 with one closed-loop aggregation round at step 1,500
 #    (24 rollouts over conf/train.yaml's aggregation mix, a quarter of the samples after it);
-# 3. m5_lights: 1,500 more steps from m5 on the same data and the same round's forks, with every
-#    standing frame of the expert kept and the frames whose red light turns green within the
-#    label horizon left out (conf/experiment/m5_lights.yaml);
-# 4. the export of its planning weights, carrying its evaluation settings (0.6 s look-ahead, the
-#    controller's standstill hold under 0.5 m of planned motion, and the look-ahead beyond a
-#    plan's end along its last heading).
+# 3. m5_lights (models/chauffeurnet_m5_lights.pt): 1,500 more steps from m5 on the same data and
+#    the same round's forks, with every standing frame of the expert kept and the frames whose
+#    red light turns green within the label horizon left out (conf/experiment/m5_lights.yaml),
+#    exported with its evaluation settings (0.6 s look-ahead, the controller's standstill hold
+#    under 0.5 m of planned motion, and the look-ahead beyond a plan's end along its last
+#    heading);
+# 4. m5_far .. m5_far4: m5_lights widened to see 115 m ahead and fine-tuned in four stages, the
+#    last with a round at the parked car (experiments/far_view/train.sh); m5_far4's export, with
+#    the same evaluation settings, is models/chauffeurnet.pt.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
 PY=${PY:-python}
 BASE=${BASE:-models/chauffeurnet_m4.pt}
 RUN=${RUN:-runs/m5_interactive}
 LIGHTS=${LIGHTS:-runs/m5_lights}
+FAR4=${FAR4:-runs/m5_far4}
+LIGHTS_OUT=${LIGHTS_OUT:-models/chauffeurnet_m5_lights.pt}
 OUT=${OUT:-models/chauffeurnet.pt}
 COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
         data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500
@@ -29,6 +34,8 @@ COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
 "$PY" -m chauffeurnet.train experiment=m5_lights init_from="$RUN/last.pt" out_dir="$LIGHTS" \
     steps=1500 optim.lr=1e-4 aggregation.rounds=0 "aggregation.include=[$RUN/aggregated/round_0]" \
     aggregation.share=0.25 "${COMMON[@]}"
-"$PY" -m chauffeurnet.training.export "$LIGHTS/last.pt" "$OUT" \
+"$PY" -m chauffeurnet.training.export "$LIGHTS/last.pt" "$LIGHTS_OUT" \
     --evaluation '{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
                    "beyond_plan_end": "heading"}}'
+RUN="$RUN" LIGHTS="$LIGHTS" FAR4="$FAR4" PY="$PY" bash experiments/far_view/train.sh
+cp "$FAR4/planner.pt" "$OUT.tmp" && mv "$OUT.tmp" "$OUT"

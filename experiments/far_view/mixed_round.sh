@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# m5_far5, a candidate after the headline: models/chauffeurnet.pt (m5_far4's exported planner;
+# its training heads start afresh) fine-tuned 1,500 steps with a second closed-loop round at
+# step 750 on its own drives at the parked car (one and two oncoming cars), at highway-env's
+# merge and intersection and in recovery (conf/experiment/m5_far_mixed.yaml: 36 rollouts, a 0.3
+# share), on data/interactive and data/nudge_more (experiments/far_view/train.sh collects both).
+# No earlier round: the stage needs only the committed model and the expert data. Resumable.
+set -euo pipefail
+source "$(dirname "$0")/common.sh"
+INIT=${INIT:-models/chauffeurnet.pt}
+FAR5=${FAR5:-runs/m5_far5}
+# 1,500 steps (the round at 750) and precision=auto (bf16 where the CPU has it natively, else
+# fp32): the stage fits in an hour on an AVX2-only CPU, where bf16 is emulated.
+"$PY" -m chauffeurnet.train experiment=m5_far_mixed init_from="$INIT" out_dir="$FAR5" \
+    "${SHARED[@]}" "${ROUND[@]}" steps=1500 precision=auto
+export_planner "$FAR5"
