@@ -22,8 +22,10 @@ LIGHTS=${LIGHTS:-runs/m5_lights}
 FAR4=${FAR4:-runs/m5_far4}
 LIGHTS_OUT=${LIGHTS_OUT:-models/chauffeurnet_m5_lights.pt}
 OUT=${OUT:-models/chauffeurnet.pt}
+# the recorded runs' bf16; on a CPU without native bf16 (AVX2 only) PRECISION=auto gives fp32
+PRECISION=${PRECISION:-bf16}
 COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
-        data.perturbed_imitation_weight=1.0 threads=1 precision=bf16 val_every=500
+        data.perturbed_imitation_weight=1.0 threads=1 "precision=$PRECISION" val_every=500
         val_batches=20 snapshot_every=500 +evaluation.controller.lookahead_time_s=0.6
         progress=false resume=true)
 
@@ -37,5 +39,5 @@ COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
 "$PY" -m chauffeurnet.training.export "$LIGHTS/last.pt" "$LIGHTS_OUT" \
     --evaluation '{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
                    "beyond_plan_end": "heading"}}'
-RUN="$RUN" LIGHTS="$LIGHTS" FAR4="$FAR4" PY="$PY" bash experiments/far_view/train.sh
+RUN="$RUN" LIGHTS="$LIGHTS" FAR4="$FAR4" PY="$PY" PRECISION="$PRECISION" bash experiments/far_view/train.sh
 cp "$FAR4/planner.pt" "$OUT.tmp" && mv "$OUT.tmp" "$OUT"
