@@ -15,15 +15,14 @@
 #    the same evaluation settings, is models/chauffeurnet.pt.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
-PY=${PY:-python}
+# PY, PRECISION (bf16 as recorded; PRECISION=auto on an AVX2-only CPU) and EVALUATION
+source experiments/far_view/common.sh
 BASE=${BASE:-models/chauffeurnet_m4.pt}
 RUN=${RUN:-runs/m5_interactive}
 LIGHTS=${LIGHTS:-runs/m5_lights}
 FAR4=${FAR4:-runs/m5_far4}
 LIGHTS_OUT=${LIGHTS_OUT:-models/chauffeurnet_m5_lights.pt}
 OUT=${OUT:-models/chauffeurnet.pt}
-# the recorded runs' bf16; on a CPU without native bf16 (AVX2 only) PRECISION=auto gives fp32
-PRECISION=${PRECISION:-bf16}
 COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
         data.perturbed_imitation_weight=1.0 threads=1 "precision=$PRECISION" val_every=500
         val_batches=20 snapshot_every=500 +evaluation.controller.lookahead_time_s=0.6
@@ -36,8 +35,6 @@ COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
 "$PY" -m chauffeurnet.train experiment=m5_lights init_from="$RUN/last.pt" out_dir="$LIGHTS" \
     steps=1500 optim.lr=1e-4 aggregation.rounds=0 "aggregation.include=[$RUN/aggregated/round_0]" \
     aggregation.share=0.25 "${COMMON[@]}"
-"$PY" -m chauffeurnet.training.export "$LIGHTS/last.pt" "$LIGHTS_OUT" \
-    --evaluation '{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
-                   "beyond_plan_end": "heading"}}'
+"$PY" -m chauffeurnet.training.export "$LIGHTS/last.pt" "$LIGHTS_OUT" --evaluation "$EVALUATION"
 RUN="$RUN" LIGHTS="$LIGHTS" FAR4="$FAR4" PY="$PY" PRECISION="$PRECISION" bash experiments/far_view/train.sh
 cp "$FAR4/planner.pt" "$OUT.tmp" && mv "$OUT.tmp" "$OUT"
