@@ -3,6 +3,9 @@
     python experiments/diagnostics/plan_log.py CHECKPOINT --scenario nudge --seed 102 \
         [--lookahead-s 0.6] [--every 5] [--lane-offsets] [--out log.txt]
 
+The car is tracked with the controller settings the checkpoint carries, as ``chauffeurnet.evaluate``
+tracks it (``--lookahead-s`` overrides its look-ahead), so the episode is the evaluated one.
+
 One row per ``--every``-th replan after takeover: the ego's speed; its lane's speed limit, its
 heading change since takeover, its lane offset and heading error (the outcome rules' lane fit);
 and the plan in the agent frame at that moment: the path length through the waypoints, the
@@ -24,7 +27,7 @@ import numpy as np
 from chauffeurnet.atomic import write_text_atomic
 from chauffeurnet.evaluation.geometry import fit_to_lanes, plan_world
 from chauffeurnet.evaluation.outcomes import outcome
-from chauffeurnet.evaluation.planners import make_planner
+from chauffeurnet.evaluation.planners import make_planner, planner_rollout
 from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
 from chauffeurnet.planning.controller import ControllerConfig
 
@@ -33,10 +36,13 @@ HEADER = ("t_s speed_mps lane_limit_mps heading_change_deg lane_offset_m heading
           "last_speed_mps")
 
 
-def plan_log(checkpoint: str, scenario: str, seed: int, lookahead_s: float, every: int,
+def plan_log(checkpoint: str, scenario: str, seed: int, lookahead_s: float | None, every: int,
              lane_offsets: bool = False) -> str:
-    rollout = run_rollout(scenario, seed, make_planner(checkpoint),
-                          RolloutConfig(controller=ControllerConfig(lookahead_time_s=lookahead_s)))
+    given = RolloutConfig() if lookahead_s is None else RolloutConfig(
+        controller=ControllerConfig(lookahead_time_s=lookahead_s))
+    config = planner_rollout(checkpoint, given,
+                             () if lookahead_s is None else ("lookahead_time_s",))
+    rollout = run_rollout(scenario, seed, make_planner(checkpoint), config)
     trace = rollout.trace
     fit = fit_to_lanes(trace.the_map, trace.ego[:, :3])
     steps = len(rollout.plans[0][1].waypoints_m) if rollout.plans else 0
@@ -73,7 +79,8 @@ def main() -> None:
     parser.add_argument("checkpoint")
     parser.add_argument("--scenario", default="nudge")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--lookahead-s", type=float, default=ControllerConfig.lookahead_time_s)
+    parser.add_argument("--lookahead-s", type=float, default=None,
+                        help="the look-ahead (s); default: the one the checkpoint carries")
     parser.add_argument("--every", type=int, default=5, help="log every N-th replan (0.2 s each)")
     parser.add_argument("--lane-offsets", action="store_true",
                         help="add the car's and each waypoint's offset from the lane centre")

@@ -1,11 +1,10 @@
-# Sourced by experiments/far_view/*.sh: the settings every cpu_far fine-tuning stage shares and
-# the export of a run's planning weights with the headline's evaluation settings.
+# Sourced by experiments/far_view/*.sh: the settings every cpu_far fine-tuning stage shares,
+# the headline's evaluation settings among them (the +evaluation.controller override, which
+# each run records), and the export of a run's planning weights, which carries them on.
 PY=${PY:-python}
 MORE=${MORE:-data/nudge_more}
 # the recorded runs' bf16; on a CPU without native bf16 (AVX2 only) PRECISION=auto gives fp32
 PRECISION=${PRECISION:-bf16}
-EVALUATION='{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
-              "beyond_plan_end": "heading"}}'
 SHARED=(steps=2500 optim.lr=1e-4 data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
         data.perturbed_imitation_weight=1.0 threads=1 "precision=$PRECISION" val_every=500 val_batches=20
         snapshot_every=500 progress=false resume=true
@@ -14,6 +13,6 @@ SHARED=(steps=2500 optim.lr=1e-4 data.dir=data/interactive optim.warmup_steps=10
 ROUND=(aggregation.share=0.3 aggregation.samples_per_fork=2 aggregation.workers=2
        "data.extra_dirs=[$MORE]")
 
-export_planner() {  # RUN_DIR: RUN_DIR/last.pt -> RUN_DIR/planner.pt
-    "$PY" -m chauffeurnet.training.export "$1/last.pt" "$1/planner.pt" --evaluation "$EVALUATION"
+export_planner() {  # RUN_DIR: RUN_DIR/last.pt -> RUN_DIR/planner.pt, with the run's settings
+    "$PY" -m chauffeurnet.training.export "$1/last.pt" "$1/planner.pt"
 }

@@ -15,8 +15,12 @@
 #    the same evaluation settings, is models/chauffeurnet.pt.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
-# PY, PRECISION (bf16 as recorded; PRECISION=auto on an AVX2-only CPU) and EVALUATION
+# PY and PRECISION (bf16 as recorded; PRECISION=auto on an AVX2-only CPU)
 source experiments/far_view/common.sh
+# m5_lights' run carries the 0.6 s look-ahead alone; its export adds the hold and the heading
+# past a plan's end, the far_view stages' +evaluation.controller (common.sh) as JSON
+EVALUATION='{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
+              "beyond_plan_end": "heading"}}'
 BASE=${BASE:-models/chauffeurnet_m4.pt}
 RUN=${RUN:-runs/m5_interactive}
 LIGHTS=${LIGHTS:-runs/m5_lights}
