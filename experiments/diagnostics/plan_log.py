@@ -38,10 +38,9 @@ HEADER = ("t_s speed_mps lane_limit_mps heading_change_deg lane_offset_m heading
 
 def plan_log(checkpoint: str, scenario: str, seed: int, lookahead_s: float | None, every: int,
              lane_offsets: bool = False) -> str:
-    given = RolloutConfig() if lookahead_s is None else RolloutConfig(
-        controller=ControllerConfig(lookahead_time_s=lookahead_s))
-    config = planner_rollout(checkpoint, given,
-                             () if lookahead_s is None else ("lookahead_time_s",))
+    given = {} if lookahead_s is None else {"lookahead_time_s": lookahead_s}
+    config = planner_rollout(checkpoint, RolloutConfig(controller=ControllerConfig(**given)),
+                             tuple(given))
     rollout = run_rollout(scenario, seed, make_planner(checkpoint), config)
     trace = rollout.trace
     fit = fit_to_lanes(trace.the_map, trace.ego[:, :3])
