@@ -34,7 +34,7 @@ from chauffeurnet.training.plots import plot_training_curves
 
 PAPER_SCENARIOS = ["nudge", "recovery", "slow-car"]
 REPO = Path(__file__).resolve().parents[1]
-# The product's model (model card models/chauffeurnet.md) and the curves of its fourteen
+# The product's model (model card models/chauffeurnet.md) and the curves of its fifteen
 # training stages in one CSV.
 COMMITTED_CHECKPOINT = REPO / "models/chauffeurnet.pt"
 COMMITTED_METRICS = REPO / "models/chauffeurnet_metrics.csv"

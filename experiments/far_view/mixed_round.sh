@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# m5_far5, a candidate after the headline: models/chauffeurnet.pt (m5_far4's exported planner;
-# its training heads start afresh) fine-tuned 1,500 steps with a second closed-loop round at
-# step 750 on its own drives at the parked car (one and two oncoming cars), at highway-env's
-# merge and intersection and in recovery (conf/experiment/m5_far_mixed.yaml: 36 rollouts, a 0.3
-# share), on data/interactive and data/nudge_more (experiments/far_view/train.sh collects both).
-# No earlier round: the stage needs only the committed model and the expert data. Resumable.
+# m5_far5, the stage whose round m5_far6 (models/chauffeurnet.pt) includes: m5_far4's exported
+# planner (models/chauffeurnet_m5_far4.pt; its training heads start afresh) fine-tuned 1,500
+# steps with a second closed-loop round at step 750 on its own drives at the parked car (one and
+# two oncoming cars), at highway-env's merge and intersection and in recovery
+# (conf/experiment/m5_far_mixed.yaml: 36 rollouts, a 0.3 share), on data/interactive and
+# data/nudge_more (experiments/far_view/train.sh collects both).
+# No earlier round: the stage needs only m5_far4 and the expert data. Resumable.
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
-INIT=${INIT:-models/chauffeurnet.pt}
+INIT=${INIT:-models/chauffeurnet_m5_far4.pt}
 FAR5=${FAR5:-runs/m5_far5}
 # 1,500 steps (the round at 750) and precision=auto (bf16 where the CPU has it natively, else
 # fp32): the stage fits in an hour on an AVX2-only CPU, where bf16 is emulated.

@@ -12,7 +12,12 @@
 #    heading);
 # 4. m5_far .. m5_far4: m5_lights widened to see 115 m ahead and fine-tuned in four stages, the
 #    last with a round at the parked car (experiments/far_view/train.sh); m5_far4's export, with
-#    the same evaluation settings, is models/chauffeurnet.pt.
+#    the same evaluation settings, is models/chauffeurnet_m5_far4.pt;
+# 5. m5_far5: 1,500 steps from m5_far4 with a round on its own drives
+#    (experiments/far_view/mixed_round.sh), whose round the next stage includes;
+# 6. m5_far6: 1,500 steps from m5_far4 with m5_far5's round and one more at our roundabout,
+#    merge-v0, two oncoming cars and both recoveries (experiments/far_view/ring_round.sh); its
+#    export is models/chauffeurnet.pt.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
 # PY and PRECISION (bf16 as recorded; PRECISION=auto on an AVX2-only CPU)
@@ -25,7 +30,10 @@ BASE=${BASE:-models/chauffeurnet_m4.pt}
 RUN=${RUN:-runs/m5_interactive}
 LIGHTS=${LIGHTS:-runs/m5_lights}
 FAR4=${FAR4:-runs/m5_far4}
+FAR5=${FAR5:-runs/m5_far5}
+FAR6=${FAR6:-runs/m5_far6}
 LIGHTS_OUT=${LIGHTS_OUT:-models/chauffeurnet_m5_lights.pt}
+FAR4_OUT=${FAR4_OUT:-models/chauffeurnet_m5_far4.pt}
 OUT=${OUT:-models/chauffeurnet.pt}
 COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
         data.perturbed_imitation_weight=1.0 threads=1 "precision=$PRECISION" val_every=500
@@ -41,4 +49,7 @@ COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
     aggregation.share=0.25 "${COMMON[@]}"
 "$PY" -m chauffeurnet.training.export "$LIGHTS/last.pt" "$LIGHTS_OUT" --evaluation "$EVALUATION"
 RUN="$RUN" LIGHTS="$LIGHTS" FAR4="$FAR4" PY="$PY" PRECISION="$PRECISION" bash experiments/far_view/train.sh
-cp "$FAR4/planner.pt" "$OUT.tmp" && mv "$OUT.tmp" "$OUT"
+cp "$FAR4/planner.pt" "$FAR4_OUT.tmp" && mv "$FAR4_OUT.tmp" "$FAR4_OUT"
+INIT="$FAR4/planner.pt" FAR5="$FAR5" PY="$PY" bash experiments/far_view/mixed_round.sh
+INIT="$FAR4/planner.pt" FAR5="$FAR5" FAR6="$FAR6" PY="$PY" bash experiments/far_view/ring_round.sh
+cp "$FAR6/planner.pt" "$OUT.tmp" && mv "$OUT.tmp" "$OUT"
