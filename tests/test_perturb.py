@@ -121,3 +121,31 @@ def test_an_early_rejoin_returns_faster_than_the_whole_horizon_fit(scene):
 def test_rejoin_must_be_positive():
     with pytest.raises(ValueError, match="rejoin_s"):
         PerturbationConfig(rejoin_s=0.0)
+
+
+def test_small_draws_stay_in_the_small_range(scene):
+    """small_share=1: every draw a lateral offset alone, within the small heading range."""
+    config = PerturbationConfig(small_share=1.0, small_max_lateral_m=1.0,
+                                small_max_heading_rad=np.deg2rad(5.0))
+    perturbed = _perturbed(scene, config=config)
+    assert len(perturbed) == 40  # small draws are gentle: none is rejected
+    heading = scene.ego_pose[2]
+    along = np.array([np.cos(heading), np.sin(heading)])
+    for p in perturbed:
+        offset = p.ego_pose[:2] - scene.ego_pose[:2]
+        assert abs(offset @ along) < 1e-9
+        assert np.linalg.norm(offset) <= 1.0 + 1e-9
+        assert abs(p.ego_pose[2] - heading) <= np.deg2rad(5.0) + 1e-9
+    assert max(np.linalg.norm(p.ego_pose[:2] - scene.ego_pose[:2]) for p in perturbed) > 0.5
+
+
+def test_a_small_share_mixes_both_ranges(scene):
+    config = PerturbationConfig(small_share=0.5)
+    turns = [abs(p.ego_pose[2] - scene.ego_pose[2]) for p in _perturbed(scene, range(200), config)]
+    small = sum(t <= np.deg2rad(5.0) for t in turns)
+    assert 0.35 * len(turns) < small < 0.75 * len(turns)  # the paper's range: ~8 % under 5 deg
+
+
+def test_small_share_must_be_a_share():
+    with pytest.raises(ValueError, match="small_share"):
+        PerturbationConfig(small_share=1.5)

@@ -21,6 +21,12 @@ Our choices where the paper is silent (each a field of ``PerturbationConfig``):
   shown).
 - The jitter is drawn in the agent frame (longitudinal and lateral, +-0.5 m) and heading
   (+-pi/3), uniformly, as in the paper.
+- A share of the draws (``small_share``, default 0: the paper's draws only) comes instead from a
+  small range: a lateral offset alone (+-``small_max_lateral_m``, 1.0 m) and a heading within
+  +-``small_max_heading_rad`` (5 degrees). Why: the paper's range is mostly large turns (the
+  mean |heading| is 30 degrees), while a planner that replans every 0.2 s drifts in closed loop
+  by a few tenths of a metre and one or two degrees, where its plans must correct at once; the
+  paper's draws seldom show such states.
 - A fit is rejected when its curvature anywhere exceeds ``max_curvature_per_m`` (default 0.2 /m,
   a 5 m radius: about what a car's steering allows) or its speed drops below half of the
   slowest logged speed at the knots (a cusp or a reversal); up to ``attempts`` draws, then the
@@ -47,11 +53,17 @@ class PerturbationConfig:
     min_speed_mps: float = 2.0
     curvature_samples_per_s: int = 25
     rejoin_s: float | None = 1.0  # None: rejoin at the last future pose (the whole horizon)
+    small_share: float = 0.0  # share of draws from the small range below instead
+    small_max_lateral_m: float = 1.0  # uniform in [-x, x], lateral only
+    small_max_heading_rad: float = np.deg2rad(5.0)  # uniform in [-x, x]
 
     def __post_init__(self) -> None:
         if self.rejoin_s is not None and self.rejoin_s <= 0:
             raise ValueError(f"PerturbationConfig.rejoin_s must be positive or None, "
                              f"got {self.rejoin_s}")
+        if not 0.0 <= self.small_share <= 1.0:
+            raise ValueError(f"PerturbationConfig.small_share must lie in [0, 1], "
+                             f"got {self.small_share}")
 
 
 @dataclass
@@ -132,9 +144,16 @@ def perturb_scene(
     cos_h, sin_h = np.cos(heading), np.sin(heading)
     r = rejoin_index(len(future), scene.dt_s, config.rejoin_s)
     min_knot_speed = min(scene.ego_speed_mps, float(future[r, 3]))
+    # drawn only when asked for, so that configs without the small range keep their streams
+    small = config.small_share > 0 and rng.random() < config.small_share
     for attempt in range(1, config.attempts + 1):
-        lon, lat = rng.uniform(-config.max_offset_m, config.max_offset_m, 2)
-        dheading = rng.uniform(-config.max_heading_rad, config.max_heading_rad)
+        if small:
+            lon = 0.0
+            lat = rng.uniform(-config.small_max_lateral_m, config.small_max_lateral_m)
+            dheading = rng.uniform(-config.small_max_heading_rad, config.small_max_heading_rad)
+        else:
+            lon, lat = rng.uniform(-config.max_offset_m, config.max_offset_m, 2)
+            dheading = rng.uniform(-config.max_heading_rad, config.max_heading_rad)
         current = np.array([x + lon * cos_h - lat * sin_h, y + lon * sin_h + lat * cos_h,
                             _wrap(heading + dheading)])
         spline, past_t, future_t = fit_trajectory(scene, current, config.rejoin_s)

@@ -16,3 +16,6 @@ perturbation:
   attempts: 5
   min_speed_mps: 2.0
   rejoin_s: 1.0       # the fit rejoins the log 1 s ahead (null: at the last future pose); perturb.py
+  small_share: 0.0    # share of draws from the small range instead (lateral only, a few degrees)
+  small_max_lateral_m: 1.0
+  small_max_heading_rad: 0.08726646259971647   # 5 degrees

@@ -16,3 +16,13 @@ ROUND=(aggregation.share=0.3 aggregation.samples_per_fork=2 aggregation.workers=
 export_planner() {  # RUN_DIR: RUN_DIR/last.pt -> RUN_DIR/planner.pt, with the run's settings
     "$PY" -m chauffeurnet.training.export "$1/last.pt" "$1/planner.pt"
 }
+
+short_stage() {  # OUT_DIR INIT EXPERIMENT [OVERRIDE...]: 1,500 steps after m5_far4, exported
+    # precision=auto (bf16 where the CPU has it natively, else fp32): such a stage fits in an
+    # hour on an AVX2-only CPU, where bf16 is emulated
+    local out_dir=$1 init=$2 experiment=$3
+    shift 3
+    "$PY" -m chauffeurnet.train experiment="$experiment" init_from="$init" out_dir="$out_dir" \
+        "${SHARED[@]}" "${ROUND[@]}" steps=1500 precision=auto "$@"
+    export_planner "$out_dir"
+}

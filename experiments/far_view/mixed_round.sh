@@ -10,8 +10,4 @@ set -euo pipefail
 source "$(dirname "$0")/common.sh"
 INIT=${INIT:-models/chauffeurnet_m5_far4.pt}
 FAR5=${FAR5:-runs/m5_far5}
-# 1,500 steps (the round at 750) and precision=auto (bf16 where the CPU has it natively, else
-# fp32): the stage fits in an hour on an AVX2-only CPU, where bf16 is emulated.
-"$PY" -m chauffeurnet.train experiment=m5_far_mixed init_from="$INIT" out_dir="$FAR5" \
-    "${SHARED[@]}" "${ROUND[@]}" steps=1500 precision=auto
-export_planner "$FAR5"
+short_stage "$FAR5" "$INIT" m5_far_mixed

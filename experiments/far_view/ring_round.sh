@@ -10,7 +10,4 @@ source "$(dirname "$0")/common.sh"
 INIT=${INIT:-models/chauffeurnet_m5_far4.pt}
 FAR5=${FAR5:-runs/m5_far5}
 FAR6=${FAR6:-runs/m5_far6}
-"$PY" -m chauffeurnet.train experiment=m5_far_ring init_from="$INIT" out_dir="$FAR6" \
-    "${SHARED[@]}" "${ROUND[@]}" steps=1500 precision=auto \
-    "aggregation.include=[$FAR5/aggregated/round_0]"
-export_planner "$FAR6"
+short_stage "$FAR6" "$INIT" m5_far_ring "aggregation.include=[$FAR5/aggregated/round_0]"

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# m5_far7, a candidate after m5_far6: m5_far6's planner (its training heads start afresh)
+# fine-tuned 1,500 steps on data/interactive, data/nudge_more and both rounds before it (m5_far5's
+# and m5_far6's, from step 0), with half of the perturbations small (conf/experiment/
+# m5_far_small.yaml). Runs after experiments/far_view/ring_round.sh. Resumable.
+set -euo pipefail
+source "$(dirname "$0")/common.sh"
+FAR5=${FAR5:-runs/m5_far5}
+FAR6=${FAR6:-runs/m5_far6}
+FAR7=${FAR7:-runs/m5_far7}
+short_stage "$FAR7" "$FAR6/planner.pt" m5_far_small \
+    "aggregation.include=[$FAR5/aggregated/round_0,$FAR6/aggregated/round_0]"
