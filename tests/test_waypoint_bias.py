@@ -48,9 +48,15 @@ def test_measure_reports_a_trained_checkpoint_and_names_a_missing_scenario(tmp_p
     run_training(cfg)
     text = measure(str(tmp_path / "run" / "last.pt"), "val", ["test"], samples=8,
                    min_speed_mps=5.0)
-    assert "8 val samples of test" in text
+    assert "8 clean val samples of test" in text
     assert "straight n=   8" in text  # the ego drives straight east
     assert "column (across)" in text and "row (along)" in text
     assert len([line for line in text.splitlines() if line.strip().startswith("h:")]) == 1
+    assert "lateral correction" not in text
+    perturbed = measure(str(tmp_path / "run" / "last.pt"), "val", ["test"], samples=8,
+                        min_speed_mps=5.0, small_perturbations=True)
+    assert "8 small-perturbed val samples of test" in perturbed  # every sample: small draws pass
+    slopes = next(line for line in perturbed.splitlines() if line.startswith("lateral correction"))
+    assert len(slopes.split(": ")[-1].split()) == 10  # one slope per waypoint
     with pytest.raises(ValueError, match="no val episodes of scenarios"):
         measure(str(tmp_path / "run" / "last.pt"), "val", ["nudge"], 8, 5.0)

@@ -1,7 +1,8 @@
 """How a checkpoint's waypoints err, open loop: signed errors, and the sub-cell offset's shrinkage.
 
     python experiments/diagnostics/waypoint_bias.py CHECKPOINT [--split val] [--samples 600]
-        [--scenarios recovery curvy-road] [--min-speed-mps 5] [--out bias.txt]
+        [--scenarios recovery curvy-road] [--min-speed-mps 5] [--small-perturbations]
+        [--out bias.txt]
 
 Runs the model on clean (unperturbed, unrotated) samples of its own training data, split by
 episode exactly as training split it, and prints two things that the mean L2 error hides:
@@ -15,11 +16,18 @@ episode exactly as training split it, and prints two things that the mean L2 err
   fifth of the cell. The ego's own position lies at a fixed place in its cell (an eighth of a
   cell from its left and top edges at both presets), so such a pull becomes a constant error
   of the waypoints of plans that drive straight on.
+
+``--small-perturbations`` measures instead on samples each set off its path by a small
+perturbation (a lateral offset alone of up to 1 m, a heading of up to 5 degrees;
+``chauffeurnet.data.perturb``), the states a planner drifts into in closed loop, and adds per
+waypoint the least-squares slope of the predicted lateral position on the expert's: 1 corrects
+the offset as the expert's path does, below 1 holds part of it.
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -68,7 +76,8 @@ def offset_calibration(
 
 @torch.inference_mode()
 def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
-            min_speed_mps: float, batch_size: int = 32) -> str:
+            min_speed_mps: float, small_perturbations: bool = False,
+            batch_size: int = 32) -> str:
     model, state = load_inference_model(checkpoint)
     config = state["config"]
     raster = RasterConfig(**state["raster"])  # what the model was trained and plans with
@@ -79,9 +88,11 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
     if not files:
         raise ValueError(f"no {split} episodes of scenarios {scenarios} in "
                          f"data.dir={config['data']['dir']!r} (the checkpoint's)")
-    clean = sample_config(config["data"], perturb_prob=0.0, past_dropout_prob=0.0,
-                          rotation_max_deg=0.0)
-    dataset = EpisodeDataset(files, raster, clean, int(config["seed"]) + 1)
+    sampling = sample_config(config["data"], perturb_prob=float(small_perturbations),
+                             past_dropout_prob=0.0, rotation_max_deg=0.0)
+    if small_perturbations:
+        sampling = replace(sampling, perturbation=replace(sampling.perturbation, small_share=1.0))
+    dataset = EpisodeDataset(files, raster, sampling, int(config["seed"]) + 1)
     chosen = np.random.default_rng(0).permutation(len(dataset))[:samples]
     stride = raster.target_stride
     grid_hw = (raster.target_size_px[1], raster.target_size_px[0])
@@ -89,7 +100,7 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
     for start in range(0, len(chosen), batch_size):
         batch = [dataset[int(i)] for i in chosen[start:start + batch_size]]
         batch = [b for b in batch if float(b["speed_now_mps"]) >= min_speed_mps
-                 and bool(b["valid"].all())]
+                 and bool(b["valid"].all()) and bool(b["perturbed"]) == small_perturbations]
         if not batch:
             continue
         out = model(torch.stack([b["inputs"] for b in batch]))
@@ -107,9 +118,10 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
         raise ValueError(f"no sample of {files[0].parent} at {min_speed_mps} m/s or more")
     predicted_m, targets_m = np.concatenate(predicted), np.concatenate(targets)
     heading_error_deg = np.concatenate(heading_errors)
-    lines = [f"# {checkpoint}: {len(predicted_m)} {split} samples of {', '.join(scenarios)} "
-             f"at >= {min_speed_mps} m/s ({raster.pixel_size_m} m/px, cells of "
-             f"{raster.pixel_size_m * stride} m)",
+    kind = "small-perturbed" if small_perturbations else "clean"
+    lines = [f"# {checkpoint}: {len(predicted_m)} {kind} {split} samples of "
+             f"{', '.join(scenarios)} at >= {min_speed_mps} m/s ({raster.pixel_size_m} m/px, "
+             f"cells of {raster.pixel_size_m * stride} m)",
              "mean signed error per waypoint, prediction - expert (x forward and y left, m; "
              "heading h, deg, positive left):"]
     bends = bend_of(targets_m)
@@ -119,6 +131,13 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
                      f"x: {' '.join(f'{v:+.2f}' for v in error[:, 0])}")
         lines.append(f"  {'':8s} {'':6s} y: {' '.join(f'{v:+.2f}' for v in error[:, 1])}")
         lines.append(f"  {'':8s} {'':6s} h: {' '.join(f'{v:+.2f}' for v in headings[bend])}")
+    if small_perturbations:
+        slopes = [np.polyfit(targets_m[:, k, 1], predicted_m[:, k, 1], 1)[0]
+                  for k in range(targets_m.shape[1])]
+        lines.append("lateral correction, slope of predicted y on the expert's per waypoint "
+                     "(1: as the expert): " + " ".join(f"{v:.2f}" for v in slopes))
+        lines.append("the expert's mean |y| per waypoint (m): "
+                     + " ".join(f"{v:.2f}" for v in np.abs(targets_m[:, :, 1]).mean(0)))
     lines.append("sub-cell offset, own-cell read-outs (cell units; slope 1 / intercept 0 is "
                  "unbiased), mean error per fifth of the cell:")
     offset, offset_target = np.concatenate(offsets), np.concatenate(offset_targets)
@@ -136,10 +155,13 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=600, help="drawn before the speed filter")
     parser.add_argument("--scenarios", nargs="+", default=["recovery", "curvy-road"])
     parser.add_argument("--min-speed-mps", type=float, default=5.0)
+    parser.add_argument("--small-perturbations", action="store_true",
+                        help="samples set off their path by a small perturbation (see above)")
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
     torch.set_num_threads(1)
-    text = measure(args.checkpoint, args.split, args.scenarios, args.samples, args.min_speed_mps)
+    text = measure(args.checkpoint, args.split, args.scenarios, args.samples, args.min_speed_mps,
+                   args.small_perturbations)
     print(text, end="")
     if args.out:
         write_text_atomic(args.out, text)
