@@ -9,9 +9,10 @@
 #    2,500 more in a second run from that one's last.pt (a fresh warm-up and cosine);
 # 3. m5_far3: 128 more expert episodes at the parked car (data/nudge_more, training seeds
 #    3000..) and 2,500 more steps with them beside data/interactive;
-# 4. m5_far4 (models/chauffeurnet.pt): 2,500 more steps with one closed-loop round at step
-#    1,250 on the parked car with oncoming cars (conf/experiment/m5_far_oncoming.yaml: 36
+# 4. m5_far4 (models/chauffeurnet_m5_far4.pt): 2,500 more steps with one closed-loop round at
+#    step 1,250 on the parked car with oncoming cars (conf/experiment/m5_far_oncoming.yaml: 36
 #    rollouts, a 0.3 share of the samples from aggregated episodes, m5's round kept);
+# mixed_round.sh and ring_round.sh go on from m5_far4 to m5_far6 (models/chauffeurnet.pt).
 # each run's planning weights exported with the headline's evaluation settings as it ends.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
