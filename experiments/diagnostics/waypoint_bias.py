@@ -60,18 +60,23 @@ def mean_by_bend(errors: np.ndarray, targets_m: np.ndarray) -> dict[str, np.ndar
     return {bend: errors[bends == bend].mean(0) for bend in BENDS if (bends == bend).any()}
 
 
+def line_fit(predicted: np.ndarray, target: np.ndarray) -> tuple[float, float]:
+    """Least-squares ``predicted = slope * target + intercept`` over values [M]."""
+    design = np.stack([target, np.ones_like(target)], 1)
+    slope, intercept = np.linalg.lstsq(design, predicted, rcond=None)[0]
+    return float(slope), float(intercept)
+
+
 def offset_calibration(
     predicted: np.ndarray, target: np.ndarray
 ) -> tuple[float, float, np.ndarray]:
-    """Least-squares ``predicted = slope * target + intercept`` over offsets [M] (cell units,
-    targets in [0, 1)), and the mean ``predicted - target`` per fifth of the cell [5] (NaN
-    where a fifth holds no target)."""
-    design = np.stack([target, np.ones_like(target)], 1)
-    slope, intercept = np.linalg.lstsq(design, predicted, rcond=None)[0]
+    """``line_fit`` over offsets [M] (cell units, targets in [0, 1)), and the mean
+    ``predicted - target`` per fifth of the cell [5] (NaN where a fifth holds no target)."""
+    slope, intercept = line_fit(predicted, target)
     fifth = np.clip((target * OFFSET_BINS).astype(int), 0, OFFSET_BINS - 1)
     errors = np.array([(predicted - target)[fifth == b].mean() if (fifth == b).any() else np.nan
                        for b in range(OFFSET_BINS)])
-    return float(slope), float(intercept), errors
+    return slope, intercept, errors
 
 
 @torch.inference_mode()
@@ -132,7 +137,7 @@ def measure(checkpoint: str, split: str, scenarios: list[str], samples: int,
         lines.append(f"  {'':8s} {'':6s} y: {' '.join(f'{v:+.2f}' for v in error[:, 1])}")
         lines.append(f"  {'':8s} {'':6s} h: {' '.join(f'{v:+.2f}' for v in headings[bend])}")
     if small_perturbations:
-        slopes = [np.polyfit(targets_m[:, k, 1], predicted_m[:, k, 1], 1)[0]
+        slopes = [line_fit(predicted_m[:, k, 1], targets_m[:, k, 1])[0]
                   for k in range(targets_m.shape[1])]
         lines.append("lateral correction, slope of predicted y on the expert's per waypoint "
                      "(1: as the expert): " + " ".join(f"{v:.2f}" for v in slopes))

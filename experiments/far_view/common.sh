@@ -26,3 +26,10 @@ short_stage() {  # OUT_DIR INIT EXPERIMENT [OVERRIDE...]: 1,500 steps after m5_f
         "${SHARED[@]}" "${ROUND[@]}" steps=1500 precision=auto "$@"
     export_planner "$out_dir"
 }
+
+after_far6_stage() {  # OUT_DIR EXPERIMENT: a candidate after m5_far6, from its planner, with
+    # m5_far5's and m5_far6's rounds from step 0 (FAR5, FAR6: their runs)
+    local far5=${FAR5:-runs/m5_far5} far6=${FAR6:-runs/m5_far6}
+    short_stage "$1" "$far6/planner.pt" "$2" \
+        "aggregation.include=[$far5/aggregated/round_0,$far6/aggregated/round_0]"
+}

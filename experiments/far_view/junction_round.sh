@@ -7,8 +7,4 @@
 # Resumable.
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
-FAR5=${FAR5:-runs/m5_far5}
-FAR6=${FAR6:-runs/m5_far6}
-FAR8=${FAR8:-runs/m5_far8}
-short_stage "$FAR8" "$FAR6/planner.pt" m5_far_junction \
-    "aggregation.include=[$FAR5/aggregated/round_0,$FAR6/aggregated/round_0]"
+after_far6_stage "${FAR8:-runs/m5_far8}" m5_far_junction

@@ -5,8 +5,4 @@
 # m5_far_small.yaml). Runs after experiments/far_view/ring_round.sh. Resumable.
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
-FAR5=${FAR5:-runs/m5_far5}
-FAR6=${FAR6:-runs/m5_far6}
-FAR7=${FAR7:-runs/m5_far7}
-short_stage "$FAR7" "$FAR6/planner.pt" m5_far_small \
-    "aggregation.include=[$FAR5/aggregated/round_0,$FAR6/aggregated/round_0]"
+after_far6_stage "${FAR7:-runs/m5_far7}" m5_far_small

@@ -31,7 +31,8 @@ if [[ $SET == tuning ]]; then
     part nudge '[nudge-two-oncoming,nudge]' 40 100
     part extra '[stock/merge-v0,roundabout]' 20 100
     part roundabout_120 '[roundabout]' 40 120
-    part rest '[signalized-intersection,busy-intersection,stock/intersection-v1,stock/highway-v0]' 20 100
+    part rest '[signalized-intersection,busy-intersection,stock/intersection-v1,'\
+'stock/highway-v0]' 20 100
 else
     part recovery '[recovery]' 60 0
     part nudge '[nudge]' 60 0
