@@ -3,10 +3,12 @@ without a flag, and overridden field by field by the command line."""
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
 from chauffeurnet.config_checks import ConfigError
 from chauffeurnet.evaluate import rollout_config
@@ -14,7 +16,7 @@ from chauffeurnet.evaluation.planners import planner_rollout
 from chauffeurnet.evaluation.rollout import RolloutConfig
 from chauffeurnet.planning.controller import ControllerConfig
 from chauffeurnet.training.checkpoint import evaluation_settings, load_checkpoint, save_checkpoint
-from chauffeurnet.training.export import export_for_planning
+from chauffeurnet.training.export import evaluation_argument, export_for_planning
 
 REPO = Path(__file__).resolve().parents[1]
 TUNED = {"controller": {"lookahead_time_s": 0.6}}
@@ -71,3 +73,23 @@ def test_evaluate_runs_the_committed_models_under_their_own_settings():
     assert evaluated_rollout(demo).controller.beyond_plan_end == "heading"
     unheld = evaluated_rollout(demo, "+rollout.controller.stand_hold_motion_m=0")
     assert unheld.controller.stand_hold_motion_m == 0 and unheld.controller.lookahead_time_s == 0.6
+
+
+def test_the_headline_settings_file_is_what_the_committed_models_carry(tmp_path):
+    settings = evaluation_argument(str(REPO / "conf/evaluation/headline.yaml"))
+    for name in ("chauffeurnet", "chauffeurnet_m5_far4", "chauffeurnet_m5_lights"):
+        assert evaluation_settings(load_checkpoint(REPO / f"models/{name}.pt")) == settings, name
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
+        run = compose("train", overrides=["experiment=m5_far_ring", "+evaluation=headline"])
+    assert OmegaConf.to_container(run.evaluation) == settings
+    source = checkpoint(tmp_path / "best.pt")
+    exported = export_for_planning(source, tmp_path / "planner.pt", settings)
+    assert evaluation_settings(load_checkpoint(exported)) == settings
+
+
+def test_export_refuses_settings_it_cannot_read_naming_them(tmp_path):
+    assert evaluation_argument('{"controller": {"lookahead_time_s": 0.6}}') == TUNED
+    for bad, words in ((str(tmp_path / "missing.yaml"), "no settings file"),
+                       ("{lookahead: 0.6", "neither a .yaml file nor JSON"), ("[0.6]", "mapping")):
+        with pytest.raises(argparse.ArgumentTypeError, match=words):
+            evaluation_argument(bad)

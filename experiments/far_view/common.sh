@@ -1,14 +1,13 @@
 # Sourced by experiments/far_view/*.sh: the settings every cpu_far fine-tuning stage shares,
-# the headline's evaluation settings among them (the +evaluation.controller override, which
-# each run records), and the export of a run's planning weights, which carries them on.
+# the headline's evaluation settings among them (conf/evaluation/headline.yaml, which each run
+# records), and the export of a run's planning weights, which carries them on.
 PY=${PY:-python}
 MORE=${MORE:-data/nudge_more}
 # the recorded runs' bf16; on a CPU without native bf16 (AVX2 only) PRECISION=auto gives fp32
 PRECISION=${PRECISION:-bf16}
 SHARED=(steps=2500 optim.lr=1e-4 data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
         data.perturbed_imitation_weight=1.0 threads=1 "precision=$PRECISION" val_every=500 val_batches=20
-        snapshot_every=500 progress=false resume=true
-        "+evaluation.controller={lookahead_time_s:0.6,stand_hold_motion_m:0.5,beyond_plan_end:heading}")
+        snapshot_every=500 progress=false resume=true +evaluation=headline)
 # a stage with a closed-loop round: 0.3 of its samples from aggregated episodes after the round
 ROUND=(aggregation.share=0.3 aggregation.samples_per_fork=2 aggregation.workers=2
        "data.extra_dirs=[$MORE]")

@@ -23,9 +23,8 @@ set -euo pipefail
 # PY and PRECISION (bf16 as recorded; PRECISION=auto on an AVX2-only CPU)
 source experiments/far_view/common.sh
 # m5_lights' run carries the 0.6 s look-ahead alone; its export adds the hold and the heading
-# past a plan's end, the far_view stages' +evaluation.controller (common.sh) as JSON
-EVALUATION='{"controller": {"lookahead_time_s": 0.6, "stand_hold_motion_m": 0.5,
-              "beyond_plan_end": "heading"}}'
+# past a plan's end: the headline's evaluation settings, which the far_view stages' runs record
+EVALUATION=conf/evaluation/headline.yaml
 BASE=${BASE:-models/chauffeurnet_m4.pt}
 RUN=${RUN:-runs/m5_interactive}
 LIGHTS=${LIGHTS:-runs/m5_lights}
