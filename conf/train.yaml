@@ -28,7 +28,8 @@ precision: auto       # auto | fp32 | bf16 (autocast of the forward pass; losses
                       # auto: bf16 where the device has it natively (AMX, AVX512-BF16, CUDA)
 progress: true
 # Settings a checkpoint of this run is evaluated under unless the evaluation's command line
-# gives the field, e.g. +evaluation.controller.lookahead_time_s=0.6 (ControllerConfig's fields).
+# gives the field, e.g. +evaluation.controller.lookahead_time_s=0.6 (ControllerConfig's fields),
+# or a file of them in conf/evaluation/: +evaluation=headline.
 evaluation: {}
 # Closed-loop data aggregation (chauffeurnet/training/aggregation_rounds.py; experiment=m5):
 # training pauses `rounds` times at equal step intervals; each pause rolls the model out on

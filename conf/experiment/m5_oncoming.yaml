@@ -4,7 +4,7 @@
 # around the parked car while an oncoming car it can see is 30-40 m away, and the expert,
 # forked from there, waits or aborts back behind the parked car. Meant for fine-tuning
 # m5_lights (init_from its last.pt, aggregation.include the m5 round), rolled out with the
-# headline model's controller settings (+evaluation.controller...), which the round's planner
+# headline model's controller settings (+evaluation=headline), which the round's planner
 # carries.
 defaults:
   - m5_lights
