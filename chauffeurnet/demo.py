@@ -34,8 +34,8 @@ from chauffeurnet.training.plots import plot_training_curves
 
 PAPER_SCENARIOS = ["nudge", "recovery", "slow-car"]
 REPO = Path(__file__).resolve().parents[1]
-# The product's model (model card models/chauffeurnet.md) and the curves of its fifteen
-# training stages in one CSV.
+# The product's model (model card models/chauffeurnet.md), the mean of three fine-tunes' weights,
+# and the curves of the fifteen training stages of the first of them (m5_far6) in one CSV.
 COMMITTED_CHECKPOINT = REPO / "models/chauffeurnet.pt"
 COMMITTED_METRICS = REPO / "models/chauffeurnet_metrics.csv"
 DEMO_SEED = 2000

@@ -77,7 +77,8 @@ def test_evaluate_runs_the_committed_models_under_their_own_settings():
 
 def test_the_headline_settings_file_is_what_the_committed_models_carry(tmp_path):
     settings = evaluation_argument(str(REPO / "conf/evaluation/headline.yaml"))
-    for name in ("chauffeurnet", "chauffeurnet_m5_far4", "chauffeurnet_m5_lights"):
+    for name in ("chauffeurnet", "chauffeurnet_m5_far6", "chauffeurnet_m5_far4",
+                 "chauffeurnet_m5_lights"):
         assert evaluation_settings(load_checkpoint(REPO / f"models/{name}.pt")) == settings, name
     with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
         run = compose("train", overrides=["experiment=m5_far_ring", "+evaluation=headline"])

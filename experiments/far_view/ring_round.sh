@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# m5_far6 (models/chauffeurnet.pt): m5_far4's exported planner (models/chauffeurnet_m5_far4.pt;
+# m5_far6 (models/chauffeurnet_m5_far6.pt): m5_far4's exported planner (models/chauffeurnet_m5_far4.pt;
 # its training heads start afresh) fine-tuned 1,500 steps on data/interactive, data/nudge_more
 # and m5_far5's round on m5_far4's own drives (from step 0), with one more closed-loop round at step
 # 750 on our roundabout, merge-v0, two oncoming cars and both recoveries

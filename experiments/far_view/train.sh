@@ -12,7 +12,9 @@
 # 4. m5_far4 (models/chauffeurnet_m5_far4.pt): 2,500 more steps with one closed-loop round at
 #    step 1,250 on the parked car with oncoming cars (conf/experiment/m5_far_oncoming.yaml: 36
 #    rollouts, a 0.3 share of the samples from aggregated episodes, m5's round kept);
-# mixed_round.sh and ring_round.sh go on from m5_far4 to m5_far6 (models/chauffeurnet.pt).
+# mixed_round.sh and ring_round.sh go on from m5_far4 to m5_far6 (models/chauffeurnet_m5_far6.pt),
+# small_perturbations.sh and junction_round.sh from m5_far6 to m5_far7 and m5_far8, whose soup
+# with m5_far6 is models/chauffeurnet.pt (experiments/headline/train.sh).
 # each run's planning weights exported with the headline's evaluation settings as it ends.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail

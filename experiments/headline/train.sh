@@ -15,9 +15,14 @@
 #    the same evaluation settings, is models/chauffeurnet_m5_far4.pt;
 # 5. m5_far5: 1,500 steps from m5_far4 with a round on its own drives
 #    (experiments/far_view/mixed_round.sh), whose round the next stage includes;
-# 6. m5_far6: 1,500 steps from m5_far4 with m5_far5's round and one more at our roundabout,
-#    merge-v0, two oncoming cars and both recoveries (experiments/far_view/ring_round.sh); its
-#    export is models/chauffeurnet.pt.
+# 6. m5_far6 (models/chauffeurnet_m5_far6.pt): 1,500 steps from m5_far4 with m5_far5's round
+#    and one more at our roundabout, merge-v0, two oncoming cars and both recoveries
+#    (experiments/far_view/ring_round.sh);
+# 7. m5_far7 and m5_far8: 1,500 steps each from m5_far6 with both rounds, one with half of the
+#    perturbations small (small_perturbations.sh), one with a round at intersection-v1, our
+#    roundabout, two oncoming cars and recovery (junction_round.sh);
+# 8. m5_soup, the mean of m5_far6's, m5_far7's and m5_far8's weights
+#    (chauffeurnet.training.soup): models/chauffeurnet.pt.
 # Every step resumes where it stopped: rerun the same command after an interruption.
 set -euo pipefail
 # PY and PRECISION (bf16 as recorded; PRECISION=auto on an AVX2-only CPU)
@@ -31,8 +36,11 @@ LIGHTS=${LIGHTS:-runs/m5_lights}
 FAR4=${FAR4:-runs/m5_far4}
 FAR5=${FAR5:-runs/m5_far5}
 FAR6=${FAR6:-runs/m5_far6}
+FAR7=${FAR7:-runs/m5_far7}
+FAR8=${FAR8:-runs/m5_far8}
 LIGHTS_OUT=${LIGHTS_OUT:-models/chauffeurnet_m5_lights.pt}
 FAR4_OUT=${FAR4_OUT:-models/chauffeurnet_m5_far4.pt}
+FAR6_OUT=${FAR6_OUT:-models/chauffeurnet_m5_far6.pt}
 OUT=${OUT:-models/chauffeurnet.pt}
 COMMON=(data.dir=data/interactive optim.warmup_steps=100 ema_decay=0.998
         data.perturbed_imitation_weight=1.0 threads=1 "precision=$PRECISION" val_every=500
@@ -51,4 +59,8 @@ RUN="$RUN" LIGHTS="$LIGHTS" FAR4="$FAR4" PY="$PY" PRECISION="$PRECISION" bash ex
 cp "$FAR4/planner.pt" "$FAR4_OUT.tmp" && mv "$FAR4_OUT.tmp" "$FAR4_OUT"
 INIT="$FAR4/planner.pt" FAR5="$FAR5" PY="$PY" bash experiments/far_view/mixed_round.sh
 INIT="$FAR4/planner.pt" FAR5="$FAR5" FAR6="$FAR6" PY="$PY" bash experiments/far_view/ring_round.sh
-cp "$FAR6/planner.pt" "$OUT.tmp" && mv "$OUT.tmp" "$OUT"
+cp "$FAR6/planner.pt" "$FAR6_OUT.tmp" && mv "$FAR6_OUT.tmp" "$FAR6_OUT"
+FAR5="$FAR5" FAR6="$FAR6" FAR7="$FAR7" PY="$PY" bash experiments/far_view/small_perturbations.sh
+FAR5="$FAR5" FAR6="$FAR6" FAR8="$FAR8" PY="$PY" bash experiments/far_view/junction_round.sh
+"$PY" -m chauffeurnet.training.soup "$FAR6/planner.pt" "$FAR7/planner.pt" "$FAR8/planner.pt" \
+    --out "$OUT"
