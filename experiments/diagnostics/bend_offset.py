@@ -26,10 +26,11 @@ from scipy import stats
 
 from chauffeurnet.atomic import write_text_atomic
 from chauffeurnet.evaluation.geometry import fit_to_lanes
-from chauffeurnet.evaluation.outcomes import RECOVERED_WINDOW_S, outcome
+from chauffeurnet.evaluation.outcomes import RECOVERED_WINDOW_S, outcome, success_of
 from chauffeurnet.evaluation.planners import cached_planner, planner_rollout
-from chauffeurnet.evaluation.rollout import run_rollout
+from chauffeurnet.evaluation.rollout import RolloutConfig, run_rollout
 from chauffeurnet.parallel import map_unordered
+from chauffeurnet.scenario_names import judged_as
 
 CURVATURE_WINDOW_S = 1.0
 
@@ -73,9 +74,9 @@ def bend_offsets(trace, seed: int, min_curvature_per_m: float, settle_s: float) 
         last_max_m=float(np.nanmax(np.abs(lateral[-window:]))))
 
 
-def drive(seed: int, planner: str, scenario: str, min_curvature_per_m: float,
-          settle_s: float) -> BendOffsets:
-    rollout = run_rollout(scenario, seed, cached_planner(planner), planner_rollout(planner))
+def drive(seed: int, planner: str, config: RolloutConfig, scenario: str,
+          min_curvature_per_m: float, settle_s: float) -> BendOffsets:
+    rollout = run_rollout(scenario, seed, cached_planner(planner), config)
     return bend_offsets(rollout.trace, seed, min_curvature_per_m, settle_s)
 
 
@@ -103,7 +104,8 @@ def report(planner: str, scenario: str, rows: list[BendOffsets], min_curvature: 
     for r in sorted(rows, key=lambda r: r.seed):
         lines.append(f"{r.seed} {r.outcome} {r.bend_share:.2f} {r.wide_m:+.3f} "
                      f"{r.straight_left_m:+.3f} {r.last_max_m:.3f}")
-    failed = [r for r in rows if r.outcome != "recover"] if scenario.endswith("recovery") else []
+    failed = ([r for r in rows if r.outcome != success_of(scenario)]
+              if judged_as(scenario) == "recovery" else [])
     lines += [f"mean wide in bends: {mean_with_interval([r.wide_m for r in rows])}",
               f"mean left on straights: {mean_with_interval([r.straight_left_m for r in rows])}",
               f"mean largest offset over the last 2 s: "
@@ -124,8 +126,10 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
-    job = partial(drive, planner=args.planner, scenario=args.scenario,
-                  min_curvature_per_m=args.min_curvature_per_m, settle_s=args.settle_s)
+    # the settings the planner carries, read once here rather than once per episode
+    job = partial(drive, planner=args.planner, config=planner_rollout(args.planner),
+                  scenario=args.scenario, min_curvature_per_m=args.min_curvature_per_m,
+                  settle_s=args.settle_s)
     rows = list(map_unordered(job, args.seeds, args.workers))
     text = report(args.planner, args.scenario, rows, args.min_curvature_per_m, args.settle_s)
     print(text, end="")
