@@ -1,9 +1,0 @@
-- planner=runs/soup678/planner.pt
-- scenarios=[nudge-two-oncoming,nudge]
-- episodes=40
-- seed_offset=100
-- workers=2
-- videos=0
-- compare_to_expert=false
-- progress=false
-- out_dir=runs/soup678_tuning/nudge

@@ -1,9 +1,0 @@
-- planner=runs/soup678/planner.pt
-- scenarios=[roundabout]
-- episodes=40
-- seed_offset=120
-- workers=2
-- videos=0
-- compare_to_expert=false
-- progress=false
-- out_dir=runs/soup678_tuning/roundabout_120
